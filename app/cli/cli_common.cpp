@@ -1,0 +1,56 @@
+#include "cli_common.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace relume::cli {
+
+std::atomic<bool>& cancelFlag() {
+    static std::atomic<bool> flag{false};
+    return flag;
+}
+
+Job makeJob(const GlobalOptions& options) {
+    if (options.quiet || !::isatty(STDERR_FILENO)) return Job({}, &cancelFlag(), options.threads);
+    struct State {
+        std::chrono::steady_clock::time_point last{};
+        std::string stage;
+    };
+    auto state = std::make_shared<State>();
+    return Job(
+        [state](double fraction, const std::string& stage) {
+            const auto now = std::chrono::steady_clock::now();
+            if (stage == state->stage && fraction < 1.0 && now - state->last < std::chrono::milliseconds(100))
+                return;
+            state->last = now;
+            state->stage = stage;
+            std::cerr << "\r\033[K" << stage << " " << static_cast<int>(std::round(fraction * 100)) << "%"
+                      << (fraction >= 1.0 ? "\n" : "") << std::flush;
+        },
+        &cancelFlag(), options.threads);
+}
+
+Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::string& option) {
+    std::istringstream in(text);
+    Eigen::Vector3d v;
+    char comma1 = 0, comma2 = 0;
+    if (!(in >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',' ||
+        !(in >> std::ws).eof())
+        return fail(option + ": expected three numbers X,Y,Z, got \"" + text + "\"");
+    if (!v.allFinite()) return fail(option + ": the values must be finite");
+    return v;
+}
+
+int reportError(const Error& e) {
+    std::cerr << "relume: error: " << e.message << std::endl;
+    return 1;
+}
+
+void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+}  // namespace relume::cli

@@ -1,0 +1,52 @@
+#pragma once
+// Shared plumbing of the `relume` commands: the run context (progress on stderr, Ctrl-C
+// cancellation, thread count, --json), argument parsing helpers and error reporting.
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <atomic>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "base/error.h"
+#include "base/job.h"
+
+namespace relume::cli {
+
+struct GlobalOptions {
+    int threads = 0;
+    bool quiet = false;
+};
+
+// Set by the SIGINT handler; every Job made by makeJob() watches it.
+std::atomic<bool>& cancelFlag();
+
+// Progress on stderr when it is a terminal (throttled to ~10 Hz), nothing otherwise.
+Job makeJob(const GlobalOptions& options);
+
+// "X,Y,Z" → vector; fails with a message naming the option.
+Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::string& option);
+
+// Prints "relume: error: <message>" on stderr and returns exit code 1.
+int reportError(const Error& e);
+
+void printJson(const nlohmann::json& j);
+
+// The shared data folder (meshes, real captures): $RELUME_DATA, else the one beside the source tree.
+std::filesystem::path sharedDataFolder();
+
+// Every command registers itself on the app with a callback that sets the exit code.
+using ExitCode = int;
+void addProjectCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addFitCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addDemoCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addBenchCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+
+// Runs a command body: returns its exit code, or 1 after reporting an error.
+template <class Body>
+ExitCode runCommand(Body&& body) {
+    Status st = body();
+    return st ? 0 : reportError(st.error());
+}
+
+}  // namespace relume::cli

@@ -1,0 +1,93 @@
+#include "cli_json.h"
+
+#include "model/light.h"
+
+namespace relume::cli {
+using nlohmann::json;
+
+json meshJson(const pipeline::Session& s) {
+    const auto& r = s.meshReport();
+    return {{"file", s.project().meshFile},
+            {"vertices", s.mesh().vertexCount()},
+            {"faces", s.mesh().triangles.size()},
+            {"normals_from_file", r.normalsFromFile},
+            {"degenerate_faces", r.degenerateFaces},
+            {"unreferenced_vertices", r.unreferencedVertices},
+            {"notes", r.notes()}};
+}
+
+json projectInfoJson(const pipeline::Session& s) {
+    const auto& p = s.project();
+    json views = json::array();
+    for (std::size_t i = 0; i < p.views.size(); ++i) {
+        const auto& c = p.views[i].camera;
+        views.push_back({{"index", i}, {"name", p.views[i].name}, {"width", c.width}, {"height", c.height}});
+    }
+    json photos = json::array();
+    for (const auto& ph : p.photos) {
+        json item = {{"id", ph.id},
+                     {"file", ph.originalName},
+                     {"path", ph.file},
+                     {"view", ph.view},
+                     {"role", model::roleName(ph.role)},
+                     {"status", model::statusName(ph.status)},
+                     {"message", ph.message},
+                     {"light_world", nullptr},
+                     {"light_lp", nullptr},
+                     {"azimuth_deg", nullptr},
+                     {"elevation_deg", nullptr}};
+        if (ph.light) {
+            const Eigen::Vector3d lp = model::worldToLp(*ph.light, p.views[ph.view].camera);
+            const auto ae = model::azimuthElevation(lp);
+            item["light_world"] = {ph.light->x(), ph.light->y(), ph.light->z()};
+            item["light_lp"] = {lp.x(), lp.y(), lp.z()};
+            item["azimuth_deg"] = ae.azimuthDeg;
+            item["elevation_deg"] = ae.elevationDeg;
+        }
+        photos.push_back(item);
+    }
+    return {{"name", p.name},
+            {"schema", p.schemaVersion},
+            {"mesh", meshJson(s)},
+            {"views", views},
+            {"photos", photos},
+            {"settings",
+             {{"model", std::string(model::modelName(p.settings.model))},
+              {"saturation", p.settings.saturation},
+              {"ambient", p.settings.ambient},
+              {"depth_map_size", p.settings.depthMapSize}}}};
+}
+
+json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, std::size_t vertices) {
+    return {{"model", std::string(model::modelName(m))},
+            {"vertices", vertices},
+            {"photos_used", f.photosUsed},
+            {"photos_projected", f.photosProjected},
+            {"photos_from_cache", f.photosFromCache},
+            {"photos_failed", f.photosFailed},
+            {"samples", f.samples},
+            {"fitted", f.fitted},
+            {"under_determined", f.underDetermined},
+            {"unobserved", f.unobserved},
+            {"sample_store_bytes", f.sampleStoreBytes}};
+}
+
+json validationJson(const pipeline::ValidationReport& r) {
+    json photos = json::array();
+    for (const auto& c : r.photos)
+        photos.push_back({{"photo", c.photo},
+                          {"file", c.file},
+                          {"psnr_srgb", c.psnrSrgb},
+                          {"psnr_linear", c.psnrLinear},
+                          {"rmse", c.rmseLinear},
+                          {"rmse_srgb", c.rmseSrgb},
+                          {"pixels", c.pixels},
+                          {"error_map", c.errorMap.empty() ? json(nullptr) : json(c.errorMap.string())}});
+    return {{"photos", photos},
+            {"mean_psnr_srgb", r.meanPsnrSrgb},
+            {"mean_psnr_linear", r.meanPsnrLinear},
+            {"mean_rmse", r.meanRmseLinear},
+            {"mean_rmse_srgb", r.meanRmseSrgb}};
+}
+
+}  // namespace relume::cli

@@ -1,0 +1,15 @@
+#pragma once
+// The --json documents of the commands (README "JSON output"): one place, so names stay stable.
+#include <nlohmann/json.hpp>
+
+#include "pipeline/session.h"
+#include "pipeline/validation.h"
+
+namespace relume::cli {
+
+nlohmann::json meshJson(const pipeline::Session& s);
+nlohmann::json projectInfoJson(const pipeline::Session& s);
+nlohmann::json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, std::size_t vertices);
+nlohmann::json validationJson(const pipeline::ValidationReport& r);
+
+}  // namespace relume::cli

@@ -1,0 +1,257 @@
+// `relume bench`: the figures the foundation promises, measured. Accuracy: synthetic scenes with an
+// exact cubic and a Lambert + GGX material, and real RTI sets, each run through the real pipeline.
+// Speed (Google Benchmark): full refit, add-one-photo refit and projection of a photo, at the
+// issue's sizes (1M vertices, 114 photos, 24 MP) or smaller with --quick.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <random>
+
+#include "cli_common.h"
+#include "fit/fitter.h"
+#include "io/mesh_io.h"
+#include "model/light.h"
+#include "pipeline/experiments.h"
+#include "samples/moments.h"
+#include "samples/projection.h"
+#include "synth/acquisition.h"
+#include "synth/shapes.h"
+
+namespace relume::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct BenchArgs {
+    bool quick = false, json = false;
+    std::string only, work;
+};
+
+// Collects the runs while printing them as usual.
+class RecordingReporter : public benchmark::ConsoleReporter {
+public:
+    explicit RecordingReporter(bool print) : m_print(print) {}
+    bool ReportContext(const Context& c) override { return m_print ? ConsoleReporter::ReportContext(c) : true; }
+    void ReportRuns(const std::vector<Run>& runs) override {
+        for (const auto& r : runs)
+            records.push_back({{"name", r.benchmark_name()},
+                               {"seconds", r.GetAdjustedRealTime() / 1e3},
+                               {"iterations", r.iterations}});
+        if (m_print) ConsoleReporter::ReportRuns(runs);
+    }
+    json records = json::array();
+
+private:
+    bool m_print;
+};
+
+struct SpeedWorkload {
+    model::Mesh mesh;
+    samples::SampleStore store;
+    samples::PhotoSamples extraPhoto;
+    model::Camera camera;
+    cv::Mat photo;
+    Eigen::Vector3d light;
+};
+
+samples::PhotoSamples allVerticesPhoto(const model::Mesh& mesh, int id, const Eigen::Vector3f& center,
+                                       const Eigen::Vector3f& light, std::mt19937& rng) {
+    samples::PhotoSamples p(id, mesh.vertexCount(), center, light);
+    std::uniform_int_distribution<int> value(2000, 60000);
+    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v)
+        p.append(v, {static_cast<std::uint16_t>(value(rng)), static_cast<std::uint16_t>(value(rng)),
+                     static_cast<std::uint16_t>(value(rng))});
+    p.finish();
+    return p;
+}
+
+std::unique_ptr<SpeedWorkload> makeSpeedWorkload(int gridSide, int photos, int photoWidth, int photoHeight) {
+    auto w = std::make_unique<SpeedWorkload>();
+    w->mesh = synth::makeWavyGrid(gridSide, gridSide);
+    w->store = samples::SampleStore(w->mesh.vertexCount());
+    std::mt19937 rng(7);
+    const auto lights = synth::hemisphereLights(photos + 1, 15, 85, 0.0, 3);
+    const Eigen::Vector3f center(0, 0, 4);
+    for (int i = 0; i < photos; ++i)
+        w->store.add(allVerticesPhoto(w->mesh, i + 1, center, lights[i].cast<float>(), rng));
+    w->extraPhoto = allVerticesPhoto(w->mesh, photos + 1, center, lights[photos].cast<float>(), rng);
+    w->camera = synth::frameMesh(w->mesh, {0, 0, 1}, {0, 1, 0}, photoWidth, photoHeight, 40, 0.9);
+    w->light = model::lpToWorld(Eigen::Vector3d(0.3, 0.4, 0.87).normalized(), w->camera);
+    w->photo = cv::Mat(photoHeight, photoWidth, CV_32FC3);
+    cv::randu(w->photo, cv::Scalar::all(0.05), cv::Scalar::all(0.9));
+    return w;
+}
+
+json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
+    const int side = a.quick ? 317 : 1000;
+    const int photos = a.quick ? 20 : 114;
+    const int pw = a.quick ? 2000 : 6000, ph = a.quick ? 1500 : 4000;
+    std::cerr << "preparing the speed workload: " << side * side << " vertices, " << photos
+              << " photos with every sample kept, a " << pw << "×" << ph << " photo…" << std::endl;
+    auto w = makeSpeedWorkload(side, photos, pw, ph);
+    const int threads = Job({}, nullptr, g.threads).threads();
+    const auto model = model::ReflectanceModel::CosCubic;
+    auto moments = std::make_shared<samples::Moments>(samples::Moments::build(model, w->mesh, w->store, threads));
+
+    const std::string sizes = std::to_string(w->mesh.vertexCount()) + "v";
+    benchmark::RegisterBenchmark(("full_refit/" + sizes + "/" + std::to_string(photos) + "photos").c_str(),
+                                 [&](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         auto m = samples::Moments::build(model, w->mesh, w->store, threads);
+                                         auto fit = fit::fitVertices(m, {}, Job({}, nullptr, threads));
+                                         benchmark::DoNotOptimize(fit.coefficients.data());
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(3);
+    benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
+                                 [&](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         moments->add(w->mesh, w->extraPhoto, threads);
+                                         auto fit = fit::fitVertices(*moments, {}, Job({}, nullptr, threads));
+                                         benchmark::DoNotOptimize(fit.coefficients.data());
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(5);
+    benchmark::RegisterBenchmark(("project_photo/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
+                                 [&](benchmark::State& st) {
+                                     samples::ProjectionOptions o;
+                                     for (auto _ : st) {
+                                         auto s = samples::projectPhoto(w->mesh, w->camera, w->light, w->photo, 1, o,
+                                                                        Job({}, nullptr, threads));
+                                         benchmark::DoNotOptimize(s->keptCount());
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(3);
+    RecordingReporter reporter(!a.json);
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::ClearRegisteredBenchmarks();
+
+    // Memory of the sample store, split into its per-sample and per-vertex parts.
+    const double samplesKept = static_cast<double>(w->store.keptCount());
+    const double perSample = sizeof(samples::Rgb16);
+    const double perVertex = (static_cast<double>(w->store.memoryBytes()) - samplesKept * perSample) /
+                             static_cast<double>(w->mesh.vertexCount());
+    json memory = {{"samples", w->store.keptCount()},
+                   {"store_bytes", w->store.memoryBytes()},
+                   {"bytes_per_sample", perSample},
+                   {"store_bytes_per_vertex", perVertex},
+                   {"moment_bytes_per_vertex", sizeof(samples::VertexMoments) + sizeof(std::uint32_t)}};
+    if (!a.json)
+        std::cout << std::fixed << std::setprecision(2) << "sample store: " << w->store.memoryBytes() / 1e6
+                  << " MB for " << w->store.keptCount() << " samples = " << perSample << " B/sample + "
+                  << perVertex << " B/vertex (bit index for " << photos << " photos); moments "
+                  << memory["moment_bytes_per_vertex"].get<std::size_t>() << " B/vertex\n";
+    return {{"runs", reporter.records}, {"memory", memory}, {"threads", threads}};
+}
+
+json experimentJson(const pipeline::ExperimentResult& r) {
+    json j = {{"name", r.name},
+              {"model", r.maxDegree == 0 ? std::string("constant") : std::string(model::modelName(r.model))},
+              {"fit_photos", r.fitPhotos},
+              {"control_photos", r.controlPhotos},
+              {"vertices", r.vertices},
+              {"fitted", r.fitted},
+              {"under_determined", r.underDetermined},
+              {"unobserved", r.unobserved},
+              {"control_psnr_srgb", r.meanPsnrSrgb},
+              {"control_psnr_linear", r.meanPsnrLinear}};
+    if (r.maxCoefficientError >= 0) j["max_coefficient_error"] = r.maxCoefficientError;
+    return j;
+}
+
+Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
+    const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
+    const Job job = makeJob(g);
+    json out = json::array();
+    auto print = [&](const pipeline::ExperimentResult& r) {
+        out.push_back(experimentJson(r));
+        if (a.json) return;
+        std::cout << std::fixed << std::setprecision(2) << std::left << std::setw(22) << r.name << std::setw(10)
+                  << out.back()["model"].get<std::string>() << " photos " << r.fitPhotos << "+" << r.controlPhotos
+                  << "  fitted " << r.fitted << "/" << r.vertices << "  control PSNR " << r.meanPsnrSrgb
+                  << " dB sRGB, " << r.meanPsnrLinear << " dB linear";
+        if (r.maxCoefficientError >= 0)
+            std::cout << std::scientific << std::setprecision(2) << "  max |Δc| " << r.maxCoefficientError;
+        std::cout << std::defaultfloat << std::endl;
+    };
+
+    // 1. Exact cubic material on a smooth sphere, 16-bit photos: the fit must recover it.
+    {
+        const auto mesh = synth::makeIcosphere(a.quick ? 4 : 5);
+        const auto material = synth::CoefficientMaterial::smooth(mesh, model::ReflectanceModel::Cubic);
+        pipeline::SyntheticExperiment e{"exact-cubic-sphere", &mesh, &material, {}};
+        e.spec.width = e.spec.height = a.quick ? 384 : 512;
+        e.spec.sixteenBit = true;
+        e.spec.chromeSphere = false;
+        e.spec.photo.analyticObject = synth::Sphere{Eigen::Vector3d::Zero(), 1.0};
+        e.spec.minElevationDeg = 5;
+        auto r = pipeline::runSyntheticExperiment(work / "exact", e, model::ReflectanceModel::Cubic, {}, job);
+        if (!r) return std::unexpected(r.error());
+        print(*r);
+    }
+    // 2. Lambert + GGX bunny, 40 photos, 8-bit sRGB with a chrome sphere: both models and the
+    //    per-vertex constant (mean colour) baseline.
+    {
+        auto loaded = io::loadMesh(sharedDataFolder() / "meshes/bunny/bun_zipper_res2.ply");
+        if (!loaded) return std::unexpected(loaded.error());
+        const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+        pipeline::SyntheticExperiment e{"lambert-ggx-bunny", &loaded->mesh, &material, {}};
+        e.spec.fitLights = 40;
+        e.spec.controlLights = 6;
+        struct Variant { model::ReflectanceModel m; int degree; };
+        for (const Variant v : {Variant{model::ReflectanceModel::CosCubic, 3}, Variant{model::ReflectanceModel::Cubic, 3},
+                                Variant{model::ReflectanceModel::Cubic, 0}}) {
+            fit::FitOptions fo;
+            fo.maxDegree = v.degree;
+            auto r = pipeline::runSyntheticExperiment(work / "ggx", e, v.m, fo, job);
+            if (!r) return std::unexpected(r.error());
+            print(*r);
+        }
+    }
+    // 3. Real RTI sets: relief by photometric stereo, every 8th photo held out.
+    const std::vector<std::string> items = a.quick ? std::vector<std::string>{"item3"}
+                                                   : std::vector<std::string>{"item1", "item2", "item3", "item5",
+                                                                              "item6", "item8", "item9", "item12"};
+    for (const auto& item : items) {
+        for (const auto m : {model::ReflectanceModel::CosCubic, model::ReflectanceModel::Cubic}) {
+            auto r = pipeline::runRtiExperiment(work / ("rti-" + item), sharedDataFolder() / "realrti" / item, m, 8, {}, job);
+            if (!r) return std::unexpected(r.error());
+            print(*r);
+        }
+    }
+    std::error_code ec;
+    if (a.work.empty()) fs::remove_all(work, ec);
+    return out;
+}
+
+Status runBench(const BenchArgs& a, const GlobalOptions& g) {
+    json result = {{"quick", a.quick}};
+    if (a.only.empty() || a.only == "accuracy") {
+        if (!a.json) std::cout << "== accuracy (control photos held out of the fit) ==\n";
+        auto acc = runAccuracy(a, g);
+        if (!acc) return std::unexpected(acc.error());
+        result["accuracy"] = *acc;
+    }
+    if (a.only.empty() || a.only == "speed") {
+        if (!a.json) std::cout << "== speed ==\n";
+        result["speed"] = runSpeed(a, g);
+    }
+    if (a.json) printJson(result);
+    return {};
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
+    auto args = std::make_shared<BenchArgs>();
+    auto* c = app.add_subcommand("bench", "measure accuracy (synthetic and real RTI) and speed (1M vertices, 114 photos, 24 MP)");
+    c->add_flag("--quick", args->quick, "smaller workloads (a smoke run of a few seconds)");
+    c->add_option("--only", args->only, "run only one part: accuracy or speed")->check(CLI::IsMember({"accuracy", "speed"}));
+    c->add_option("--work", args->work, "keep the experiments' projects in this folder");
+    c->add_flag("--json", args->json, "machine-readable output");
+    c->callback([args, &g, &code] { code = runCommand([&] { return runBench(*args, g); }); });
+}
+
+}  // namespace relume::cli

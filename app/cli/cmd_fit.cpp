@@ -1,0 +1,182 @@
+// Model commands: fit, render, validate, export.
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+
+#include "cli_common.h"
+#include "cli_json.h"
+#include "io/camera_json.h"
+#include "io/image_io.h"
+#include "io/project_file.h"
+#include "model/light.h"
+#include "pipeline/model_export.h"
+#include "pipeline/session.h"
+#include "pipeline/validation.h"
+#include "render/relight_renderer.h"
+
+namespace relume::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct FitArgs {
+    std::string project, model;
+    bool json = false;
+};
+struct RenderArgs {
+    std::string project, view, camera, light, out;
+    double ambient = -1;
+    bool noShadows = false, json = false;
+};
+struct ValidateArgs {
+    std::string project, maps;
+    bool json = false;
+};
+struct ExportArgs {
+    std::string project, ply;
+    bool json = false;
+};
+
+Status runFit(const FitArgs& a, const GlobalOptions& g) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    if (!a.model.empty()) {
+        auto m = model::parseModel(a.model);
+        if (!m) return fail("--model: unknown model \"" + a.model + "\" (use cubic or cos-cubic)");
+        if (auto st = s->setModel(*m); !st) return st;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    pipeline::FitSummary summary;
+    auto fit = s->fit(makeJob(g), &summary);
+    if (!fit) return std::unexpected(fit.error());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto model = s->project().settings.model;
+    if (summary.photosUsed == 0)
+        return fail("no fit photo with a light in " + a.project + "; add photos with `relume add-photo --light/--lp`");
+    if (a.json) {
+        json j = fitSummaryJson(summary, model, s->mesh().vertexCount());
+        j["seconds"] = seconds;
+        printJson(j);
+    } else {
+        std::cout << "fitted " << model::modelName(model) << " from " << summary.photosUsed << " photos ("
+                  << summary.photosProjected << " projected, " << summary.photosFromCache << " cached, "
+                  << summary.photosFailed << " failed), " << summary.samples << " samples in "
+                  << std::fixed << std::setprecision(2) << seconds << " s\n"
+                  << "vertices: " << summary.fitted << " fitted, " << summary.underDetermined
+                  << " under-determined, " << summary.unobserved << " unobserved\n";
+    }
+    return {};
+}
+
+Status runRender(const RenderArgs& a, const GlobalOptions& g) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    if (a.view.empty() == a.camera.empty()) return fail("give exactly one of --view or --camera");
+    model::Camera camera;
+    if (!a.view.empty()) {
+        auto v = s->resolveView(a.view);
+        if (!v) return std::unexpected(v.error());
+        camera = s->project().views[*v].camera;
+    } else {
+        auto c = io::readCameraFile(a.camera);
+        if (!c) return std::unexpected(c.error());
+        camera = *c;
+    }
+    auto lightLp = parseVector3(a.light, "--light");
+    if (!lightLp) return std::unexpected(lightLp.error());
+    auto dir = model::normalizedDirection(*lightLp);
+    if (!dir) return fail("--light: " + dir.error().message);
+    const Job job = makeJob(g);
+    auto fit = s->fit(job);
+    if (!fit) return std::unexpected(fit.error());
+    render::RenderOptions ro;
+    ro.ambient = a.ambient >= 0 ? a.ambient : s->project().settings.ambient;
+    ro.shadows = !a.noShadows;
+    ro.shadowMapSize = s->project().settings.depthMapSize;
+    const auto r = render::renderRelit(s->mesh(), *fit, camera, model::lpToWorld(*dir, camera), ro, job);
+    if (auto st = io::writeSrgbPng(a.out, r.rgba); !st) return st;
+    std::vector<cv::Mat> channels;
+    cv::split(r.rgba, channels);
+    if (a.json) printJson({{"out", a.out}, {"width", camera.width}, {"height", camera.height},
+                           {"object_pixels", cv::countNonZero(channels[3])},
+                           {"modelled_pixels", cv::countNonZero(r.modelled)}});
+    else std::cout << "wrote " << a.out << " (" << camera.width << "×" << camera.height << ")\n";
+    return {};
+}
+
+Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    const Job job = makeJob(g);
+    auto fit = s->fit(job);
+    if (!fit) return std::unexpected(fit.error());
+    const fs::path maps = a.maps.empty() ? io::cacheFolder(a.project) / "validation" : fs::path(a.maps);
+    auto report = pipeline::validate(*s, *fit, maps, job);
+    if (!report) return std::unexpected(report.error());
+    if (a.json) {
+        printJson(validationJson(*report));
+        return {};
+    }
+    std::cout << std::fixed << std::setprecision(2);
+    for (const auto& p : report->photos)
+        std::cout << "photo " << p.photo << " " << p.file << ": PSNR " << p.psnrSrgb << " dB sRGB, "
+                  << p.psnrLinear << " dB linear, RMSE " << std::setprecision(4) << p.rmseLinear
+                  << std::setprecision(2) << " (" << p.pixels << " px) → " << p.errorMap.string() << "\n";
+    std::cout << "mean: PSNR " << report->meanPsnrSrgb << " dB sRGB, " << report->meanPsnrLinear
+              << " dB linear over " << report->photos.size() << " control photos\n";
+    return {};
+}
+
+Status runExport(const ExportArgs& a, const GlobalOptions& g) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    auto fit = s->fit(makeJob(g));
+    if (!fit) return std::unexpected(fit.error());
+    if (auto st = pipeline::exportPly(*s, *fit, a.ply); !st) return st;
+    if (a.json) printJson({{"ply", a.ply}, {"vertices", s->mesh().vertexCount()},
+                           {"model", std::string(model::modelName(fit->model))}});
+    else std::cout << "wrote " << a.ply << " (" << s->mesh().vertexCount() << " vertices, model "
+                   << model::modelName(fit->model) << ")\n";
+    return {};
+}
+
+}  // namespace
+
+void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
+    auto fitArgs = std::make_shared<FitArgs>();
+    auto* cFit = app.add_subcommand("fit", "project the fit photos onto the mesh (cached) and fit every vertex");
+    cFit->add_option("project", fitArgs->project, "project folder")->required();
+    cFit->add_option("--model", fitArgs->model, "switch the project's model: cos-cubic or cubic");
+    cFit->add_flag("--json", fitArgs->json, "machine-readable output");
+    cFit->callback([fitArgs, &g, &code] { code = runCommand([&] { return runFit(*fitArgs, g); }); });
+
+    auto renderArgs = std::make_shared<RenderArgs>();
+    auto* cRender = app.add_subcommand("render", "relight the fitted model: RGBA PNG, sRGB, alpha 0 off the mesh");
+    cRender->add_option("project", renderArgs->project, "project folder")->required();
+    cRender->add_option("--view", renderArgs->view, "render from this view's camera (name or index)");
+    cRender->add_option("--camera", renderArgs->camera, "render from this camera JSON");
+    cRender->add_option("--light", renderArgs->light, "light X,Y,Z in the camera's frame (x right, y up, z to camera)")
+        ->required();
+    cRender->add_option("--out", renderArgs->out, "output PNG")->required();
+    cRender->add_option("--ambient", renderArgs->ambient, "shadowed colour = ambient × polynomial (default: project's)");
+    cRender->add_flag("--no-shadows", renderArgs->noShadows, "ignore cast shadows");
+    cRender->add_flag("--json", renderArgs->json, "machine-readable output");
+    cRender->callback([renderArgs, &g, &code] { code = runCommand([&] { return runRender(*renderArgs, g); }); });
+
+    auto valArgs = std::make_shared<ValidateArgs>();
+    auto* cVal = app.add_subcommand("validate", "compare renders with the control photos: RMSE, PSNR, error maps");
+    cVal->add_option("project", valArgs->project, "project folder")->required();
+    cVal->add_option("--maps", valArgs->maps, "folder for the error maps (default PROJECT/cache/validation)");
+    cVal->add_flag("--json", valArgs->json, "machine-readable output");
+    cVal->callback([valArgs, &g, &code] { code = runCommand([&] { return runValidate(*valArgs, g); }); });
+
+    auto expArgs = std::make_shared<ExportArgs>();
+    auto* cExp = app.add_subcommand("export", "write the fitted model as binary PLY with per-vertex coefficients");
+    cExp->add_option("project", expArgs->project, "project folder")->required();
+    cExp->add_option("--ply", expArgs->ply, "output PLY")->required();
+    cExp->add_flag("--json", expArgs->json, "machine-readable output");
+    cExp->callback([expArgs, &g, &code] { code = runCommand([&] { return runExport(*expArgs, g); }); });
+}
+
+}  // namespace relume::cli

@@ -1,0 +1,230 @@
+// Project commands: new, add-view, add-photo, import-rti, info.
+#include <filesystem>
+
+#include "cli_common.h"
+#include "cli_json.h"
+#include "io/camera_json.h"
+#include "pipeline/rti_import.h"
+#include "pipeline/session.h"
+
+namespace relume::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct NewArgs {
+    std::string project, mesh, model = "cos-cubic";
+    bool json = false;
+};
+
+struct AddViewArgs {
+    std::string project, camera, name;
+    bool json = false;
+};
+
+struct AddPhotoArgs {
+    std::string project, view, light, lp;
+    std::vector<std::string> images;
+    bool control = false, json = false;
+};
+
+struct ImportRtiArgs {
+    std::string project, rti, mesh, camera, model = "cos-cubic";
+    int controlEvery = 0, step = 1;
+    bool json = false;
+};
+
+struct InfoArgs {
+    std::string project;
+    bool json = false;
+};
+
+Expected<model::ReflectanceModel> parseModelOption(const std::string& name) {
+    auto m = model::parseModel(name);
+    if (!m) return fail("--model: unknown model \"" + name + "\" (use cubic or cos-cubic)");
+    return *m;
+}
+
+Status runNew(const NewArgs& a) {
+    auto m = parseModelOption(a.model);
+    if (!m) return std::unexpected(m.error());
+    model::Settings settings;
+    settings.model = *m;
+    auto s = pipeline::Session::create(a.project, a.mesh, settings);
+    if (!s) return std::unexpected(s.error());
+    const auto notes = s->meshReport().notes();
+    if (a.json) {
+        printJson({{"project", a.project},
+                   {"mesh", meshJson(*s)},
+                   {"model", std::string(model::modelName(*m))}});
+    } else {
+        std::cout << "created " << a.project << " with " << s->mesh().vertexCount() << " vertices, "
+                  << s->mesh().triangles.size() << " faces (model " << model::modelName(*m) << ")\n";
+        for (const auto& n : notes) std::cout << "  note: " << n << "\n";
+    }
+    return {};
+}
+
+Status runAddView(const AddViewArgs& a) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    auto camera = io::readCameraFile(a.camera);
+    if (!camera) return std::unexpected(camera.error());
+    auto view = s->addView(*camera, a.name);
+    if (!view) return std::unexpected(view.error());
+    const auto& name = s->project().views[*view].name;
+    if (a.json) printJson({{"view", *view}, {"name", name}});
+    else std::cout << "added view " << *view << " \"" << name << "\" (" << camera->width << "×" << camera->height << ")\n";
+    return {};
+}
+
+Status runAddPhoto(const AddPhotoArgs& a, const GlobalOptions& g) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    auto view = s->resolveView(a.view);
+    if (!view) return std::unexpected(view.error());
+    pipeline::LightSource lights;
+    if (!a.light.empty()) {
+        auto l = parseVector3(a.light, "--light");
+        if (!l) return std::unexpected(l.error());
+        lights.fixed = *l;
+    }
+    if (!a.lp.empty()) lights.lpFile = fs::path(a.lp);
+    std::vector<fs::path> files(a.images.begin(), a.images.end());
+    auto added = s->addPhotos(*view, files, lights, a.control ? model::PhotoRole::Control : model::PhotoRole::Fit,
+                              makeJob(g));
+    if (!added) return std::unexpected(added.error());
+    if (a.json) {
+        printJson({{"photos", added->ids}, {"notes", added->notes}});
+    } else {
+        std::cout << "added " << added->ids.size() << (a.control ? " control" : "") << " photo(s) to view "
+                  << s->project().views[*view].name << ": ids " << added->ids.front() << "–" << added->ids.back() << "\n";
+        for (const auto& n : added->notes) std::cout << "  note: " << n << "\n";
+    }
+    return {};
+}
+
+Status runImportRti(const ImportRtiArgs& a, const GlobalOptions& g) {
+    auto m = parseModelOption(a.model);
+    if (!m) return std::unexpected(m.error());
+    pipeline::RtiImportOptions o;
+    if (!a.mesh.empty()) o.mesh = fs::path(a.mesh);
+    if (!a.camera.empty()) o.camera = fs::path(a.camera);
+    o.controlEvery = a.controlEvery;
+    o.step = a.step;
+    o.settings.model = *m;
+    auto r = pipeline::importRti(a.project, a.rti, o, makeJob(g));
+    if (!r) return std::unexpected(r.error());
+    if (a.json) {
+        printJson({{"project", a.project},
+                   {"fit_photos", r->fitPhotos},
+                   {"control_photos", r->controlPhotos},
+                   {"relief", r->reliefBuilt},
+                   {"mesh", meshJson(r->session)},
+                   {"notes", r->notes}});
+    } else {
+        std::cout << "imported " << a.rti << " as " << a.project << ": " << r->fitPhotos << " fit and "
+                  << r->controlPhotos << " control photos, " << r->session.mesh().vertexCount() << " vertices\n";
+        for (const auto& n : r->notes) std::cout << "  note: " << n << "\n";
+    }
+    return {};
+}
+
+Status runInfo(const InfoArgs& a) {
+    auto s = pipeline::Session::open(a.project);
+    if (!s) return std::unexpected(s.error());
+    const json j = projectInfoJson(*s);
+    if (a.json) {
+        printJson(j);
+        return {};
+    }
+    const auto& p = s->project();
+    std::cout << "project " << p.name << " (schema " << p.schemaVersion << ", model "
+              << model::modelName(p.settings.model) << ")\n"
+              << "mesh " << p.meshFile << ": " << s->mesh().vertexCount() << " vertices, "
+              << s->mesh().triangles.size() << " faces\n";
+    for (const auto& n : s->meshReport().notes()) std::cout << "  note: " << n << "\n";
+    for (std::size_t i = 0; i < p.views.size(); ++i) {
+        std::size_t fitCount = 0, control = 0, skipped = 0;
+        for (const auto& ph : p.photos) {
+            if (ph.view != static_cast<int>(i)) continue;
+            fitCount += ph.role == model::PhotoRole::Fit;
+            control += ph.role == model::PhotoRole::Control;
+            skipped += ph.role == model::PhotoRole::Skipped;
+        }
+        std::cout << "view " << i << " \"" << p.views[i].name << "\" " << p.views[i].camera.width << "×"
+                  << p.views[i].camera.height << ": " << fitCount << " fit, " << control << " control, "
+                  << skipped << " skipped photos\n";
+    }
+    for (const auto& ph : j["photos"]) {
+        std::cout << "  photo " << ph["id"] << " " << ph["file"].get<std::string>() << " [" << ph["role"].get<std::string>()
+                  << ", " << ph["status"].get<std::string>() << "]";
+        if (!ph["azimuth_deg"].is_null())
+            std::cout << " light az " << std::lround(ph["azimuth_deg"].get<double>()) << "° el "
+                      << std::lround(ph["elevation_deg"].get<double>()) << "°";
+        if (!ph["message"].get<std::string>().empty()) std::cout << " — " << ph["message"].get<std::string>();
+        std::cout << "\n";
+    }
+    return {};
+}
+
+}  // namespace
+
+void addProjectCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
+    auto newArgs = std::make_shared<NewArgs>();
+    auto* cNew = app.add_subcommand("new", "create a project folder NAME.relume with a copy of the mesh");
+    cNew->add_option("project", newArgs->project, "project folder to create (NAME.relume)")->required();
+    cNew->add_option("--mesh", newArgs->mesh, "the object's mesh: PLY, OBJ, OFF or STL")->required();
+    cNew->add_option("--model", newArgs->model, "reflectance model: cos-cubic (default) or cubic (the paper's)");
+    cNew->add_flag("--json", newArgs->json, "machine-readable output");
+    cNew->callback([newArgs, &code] { code = runCommand([&] { return runNew(*newArgs); }); });
+
+    auto viewArgs = std::make_shared<AddViewArgs>();
+    auto* cView = app.add_subcommand("add-view", "add a camera viewpoint (OpenCV-convention camera JSON)");
+    cView->add_option("project", viewArgs->project, "project folder")->required();
+    cView->add_option("--camera", viewArgs->camera,
+                      "camera JSON: {width,height,fx,fy,cx,cy,dist:[k1,k2,p1,p2,k3],R:[[world→camera]],t:[3]}")
+        ->required();
+    cView->add_option("--name", viewArgs->name, "view name (default view<N>)");
+    cView->add_flag("--json", viewArgs->json, "machine-readable output");
+    cView->callback([viewArgs, &code] { code = runCommand([&] { return runAddView(*viewArgs); }); });
+
+    auto photoArgs = std::make_shared<AddPhotoArgs>();
+    auto* cPhoto = app.add_subcommand("add-photo", "copy photos into the project with their light directions");
+    cPhoto->add_option("project", photoArgs->project, "project folder")->required();
+    cPhoto->add_option("images", photoArgs->images, "photos: JPEG, PNG, TIFF, NEF, CR2, ARW, DNG")->required();
+    cPhoto->add_option("--view", photoArgs->view, "view name or index")->required();
+    auto* light = cPhoto->add_option("--light", photoArgs->light,
+                                     "light direction X,Y,Z for every photo (view frame: x right, y up, z to camera)");
+    auto* lp = cPhoto->add_option("--lp", photoArgs->lp, "RTI .lp file; each photo takes the entry of its file name");
+    light->excludes(lp);
+    cPhoto->add_flag("--control", photoArgs->control, "control photos: kept out of the fit, used by validate");
+    cPhoto->add_flag("--json", photoArgs->json, "machine-readable output");
+    cPhoto->callback([photoArgs, &g, &code] { code = runCommand([&] { return runAddPhoto(*photoArgs, g); }); });
+
+    auto rtiArgs = std::make_shared<ImportRtiArgs>();
+    auto* cRti = app.add_subcommand(
+        "import-rti",
+        "make a project from an RTI folder (photos + .lp); without --mesh, a relief mesh is built by photometric stereo");
+    cRti->add_option("project", rtiArgs->project, "project folder to create")->required();
+    cRti->add_option("rti", rtiArgs->rti, "RTI folder holding the photos and one .lp file")->required();
+    auto* mesh = cRti->add_option("--mesh", rtiArgs->mesh, "the object's mesh (with --camera)");
+    auto* cam = cRti->add_option("--camera", rtiArgs->camera, "the RTI camera as camera JSON (with --mesh)");
+    mesh->needs(cam);
+    cam->needs(mesh);
+    cRti->add_option("--control-every", rtiArgs->controlEvery, "make every K-th photo a control photo (0: none)")
+        ->check(CLI::NonNegativeNumber);
+    cRti->add_option("--step", rtiArgs->step, "relief mesh: one vertex every STEP pixels")->check(CLI::PositiveNumber);
+    cRti->add_option("--model", rtiArgs->model, "reflectance model: cos-cubic (default) or cubic");
+    cRti->add_flag("--json", rtiArgs->json, "machine-readable output");
+    cRti->callback([rtiArgs, &g, &code] { code = runCommand([&] { return runImportRti(*rtiArgs, g); }); });
+
+    auto infoArgs = std::make_shared<InfoArgs>();
+    auto* cInfo = app.add_subcommand("info", "describe a project: mesh, views, photos, lights, settings");
+    cInfo->add_option("project", infoArgs->project, "project folder")->required();
+    cInfo->add_flag("--json", infoArgs->json, "machine-readable output");
+    cInfo->callback([infoArgs, &code] { code = runCommand([&] { return runInfo(*infoArgs); }); });
+}
+
+}  // namespace relume::cli

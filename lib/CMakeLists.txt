@@ -1,0 +1,46 @@
+# One static library per module; dependencies point down (see README "Architecture").
+relume_module(base
+  SOURCES base/job.cpp base/log.cpp base/parallel.cpp
+  DEPS Threads::Threads)
+
+relume_module(model
+  SOURCES model/camera.cpp model/light.cpp model/mesh.cpp model/project.cpp model/reflectance.cpp
+  DEPS relume::base Eigen3::Eigen)
+
+relume_module(io
+  SOURCES io/atomic_file.cpp io/camera_json.cpp io/image_io.cpp io/lp_file.cpp io/mesh_io.cpp
+          io/ply_export.cpp io/project_file.cpp
+  DEPS relume::model nlohmann_json::nlohmann_json opencv_core
+  PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW)
+
+relume_module(raster
+  SOURCES raster/rasterizer.cpp raster/views.cpp raster/surface_hit.cpp
+  DEPS relume::model opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
+
+relume_module(samples
+  SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
+  DEPS relume::raster relume::io opencv_core)
+
+relume_module(fit
+  SOURCES fit/fitter.cpp fit/coverage.cpp
+  DEPS relume::samples)
+
+relume_module(render
+  SOURCES render/relight_renderer.cpp render/error_map.cpp
+  DEPS relume::fit relume::raster opencv_core
+  PRIVATE_DEPS opencv_imgproc)
+
+relume_module(relief
+  SOURCES relief/photometric_stereo.cpp relief/normal_integration.cpp relief/relief_mesh.cpp
+  DEPS relume::model opencv_core
+  PRIVATE_DEPS opencv_imgproc)
+
+relume_module(synth
+  SOURCES synth/shapes.cpp synth/materials.cpp synth/photo_renderer.cpp synth/acquisition.cpp
+  DEPS relume::raster relume::io relume::model opencv_core)
+
+relume_module(pipeline
+  SOURCES pipeline/session.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
+          pipeline/model_export.cpp pipeline/experiments.cpp
+  DEPS relume::render relume::fit relume::samples relume::relief relume::synth relume::io)

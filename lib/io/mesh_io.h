@@ -1,0 +1,40 @@
+#pragma once
+// Mesh input through OpenMesh: PLY (ascii/binary), OBJ, OFF, STL. Normals come from the file when
+// it has them, otherwise they are computed (area-weighted). Problems that do not stop the work
+// (degenerate faces, unreferenced vertices) are reported, not hidden.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/error.h"
+#include "model/mesh.h"
+
+namespace relume::io {
+
+struct MeshReport {
+    bool normalsFromFile = false;
+    std::size_t degenerateFaces = 0;       // zero-area triangles (kept; they cover no pixel)
+    std::size_t unreferencedVertices = 0;  // on no face (kept; always unobserved)
+    std::size_t nonManifoldCopies = 0;     // vertex copies the reader made, folded back
+    std::vector<std::string> notes() const;
+};
+
+struct LoadedMesh {
+    model::Mesh mesh;
+    MeshReport report;
+};
+
+// Fails (naming the file) when it is missing, unreadable, corrupt, has no faces, or holds
+// non-finite coordinates.
+Expected<LoadedMesh> loadMesh(const std::filesystem::path& path);
+
+// Writes positions, normals and faces as binary PLY, atomically (io/ply_export.h).
+Status saveMeshPly(const std::filesystem::path& path, const model::Mesh& mesh);
+
+// The vertex count the file declares (PLY, OFF) or lists (OBJ); nullopt for STL or when unknown.
+std::optional<std::size_t> declaredVertexCount(const std::filesystem::path& path);
+
+bool isSupportedMeshExtension(const std::filesystem::path& path);
+
+}  // namespace relume::io

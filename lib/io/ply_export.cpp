@@ -1,0 +1,68 @@
+#include "io/ply_export.h"
+
+#include <cstring>
+
+#include "io/atomic_file.h"
+
+namespace relume::io {
+
+namespace {
+template <class T>
+void put(std::string& out, T value) {
+    static_assert(std::endian::native == std::endian::little, "PLY writer assumes a little-endian host");
+    char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T));
+    out.append(bytes, sizeof(T));
+}
+}  // namespace
+
+namespace {
+
+// Binary little-endian PLY: positions, normals, the model's properties when given, faces.
+Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, const PlyModel* d) {
+    const std::size_t n = mesh.vertexCount();
+    if (mesh.normals.size() != n) return fail("internal: the mesh has no normal per vertex");
+    if (d && (d->coefficients.size() != n || d->state.size() != n || d->samples.size() != n))
+        return fail("internal: PLY export arrays do not match the mesh's vertex count");
+    std::string out;
+    out += "ply\nformat binary_little_endian 1.0\n";
+    if (d) {
+        out += "comment relume model " + std::string(model::modelName(d->model)) + "\n";
+        out += "comment relume coefficients c0..c3 of the polynomial in x = R.E per channel, linear RGB\n";
+        out += "comment relume state 0 unobserved, 1 under-determined, 2 fitted\n";
+        for (const auto& c : d->comments) out += "comment relume " + c + "\n";
+    }
+    out += "element vertex " + std::to_string(n) + "\n";
+    for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out += std::string("property float ") + p + "\n";
+    if (d) {
+        for (const char ch : {'r', 'g', 'b'})
+            for (int k = 0; k < 4; ++k) out += std::string("property float relume_") + ch + std::to_string(k) + "\n";
+        out += "property uchar relume_state\nproperty ushort relume_samples\n";
+    }
+    out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
+    out += "property list uchar int vertex_indices\nend_header\n";
+    out.reserve(out.size() + n * (6 * 4 + (d ? 12 * 4 + 3 : 0)) + mesh.triangles.size() * 13);
+    for (std::size_t v = 0; v < n; ++v) {
+        for (int k = 0; k < 3; ++k) put(out, mesh.positions[v][k]);
+        for (int k = 0; k < 3; ++k) put(out, mesh.normals[v][k]);
+        if (!d) continue;
+        for (float c : d->coefficients[v]) put(out, c);
+        put(out, d->state[v]);
+        put(out, d->samples[v]);
+    }
+    for (const auto& t : mesh.triangles) {
+        put(out, static_cast<std::uint8_t>(3));
+        for (auto i : t) put(out, static_cast<std::int32_t>(i));
+    }
+    return writeFileAtomic(path, out);
+}
+
+}  // namespace
+
+Status writeModelPly(const std::filesystem::path& path, const PlyModel& d) { return writePly(path, d.mesh, &d); }
+
+Status writeMeshPly(const std::filesystem::path& path, const model::Mesh& mesh) {
+    return writePly(path, mesh, nullptr);
+}
+
+}  // namespace relume::io

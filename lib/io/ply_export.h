@@ -1,0 +1,33 @@
+#pragma once
+// Export of the fitted model as binary little-endian PLY (README "PLY output"): per vertex
+// `x y z nx ny nz`, the 12 coefficients `relume_r0..relume_r3 relume_g0..relume_g3
+// relume_b0..relume_b3` (float: c0..c3 of the model's polynomial in x = R·E, linear RGB),
+// `relume_state` (uchar: 0 unobserved, 1 under-determined, 2 fitted), `relume_samples` (ushort),
+// then the faces; the header says `comment relume model <name>`.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "base/error.h"
+#include "model/mesh.h"
+#include "model/reflectance.h"
+
+namespace relume::io {
+
+struct PlyModel {
+    const model::Mesh& mesh;
+    model::ReflectanceModel model;
+    const std::vector<model::Coefficients>& coefficients;
+    const std::vector<std::uint8_t>& state;
+    const std::vector<std::uint16_t>& samples;
+    std::vector<std::string> comments;  // extra header comments (one line each)
+};
+
+Status writeModelPly(const std::filesystem::path& path, const PlyModel& data);
+
+// The mesh alone (positions, normals, faces), same layout: for generated meshes (reliefs, tests).
+// Written directly, not through OpenMesh, whose topology checks would drop non-manifold faces.
+Status writeMeshPly(const std::filesystem::path& path, const model::Mesh& mesh);
+
+}  // namespace relume::io

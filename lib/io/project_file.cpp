@@ -1,0 +1,137 @@
+#include "io/project_file.h"
+
+#include "io/atomic_file.h"
+#include "io/camera_json.h"
+#include "model/light.h"
+
+namespace relume::io {
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+Expected<model::Photo> photoFromJson(const json& j, std::size_t viewCount) {
+    model::Photo p;
+    try {
+        p.id = j.at("id").get<int>();
+        p.file = j.at("file").get<std::string>();
+        p.originalName = j.value("original", fs::path(p.file).filename().string());
+        p.view = j.at("view").get<int>();
+        if (j.contains("light") && !j["light"].is_null()) {
+            const auto& l = j["light"];
+            auto dir = model::normalizedDirection(
+                Eigen::Vector3d(l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>()));
+            if (!dir) return fail("photo " + std::to_string(p.id) + ": " + dir.error().message);
+            p.light = *dir;
+        }
+        auto role = model::parseRole(j.value("role", "fit"));
+        auto status = model::parseStatus(j.value("status", "new"));
+        if (!role) return fail("photo " + std::to_string(p.id) + ": unknown role");
+        if (!status) return fail("photo " + std::to_string(p.id) + ": unknown status");
+        p.role = *role;
+        p.status = *status;
+        p.message = j.value("message", "");
+    } catch (const json::exception& e) {
+        return fail(std::string("a photo entry is malformed: ") + e.what());
+    }
+    if (p.view < 0 || static_cast<std::size_t>(p.view) >= viewCount)
+        return fail("photo " + std::to_string(p.id) + " names view " + std::to_string(p.view) +
+                    ", which does not exist");
+    return p;
+}
+
+}  // namespace
+
+Expected<model::Project> projectFromJson(const json& j) {
+    if (!j.is_object() || j.value("format", "") != "relume-project")
+        return fail("not a Relume project manifest (\"format\" is not \"relume-project\")");
+    model::Project p;
+    if (!j.contains("schema") || !j["schema"].is_number_integer())
+        return fail("the manifest has no integer \"schema\"");
+    p.schemaVersion = j["schema"].get<int>();
+    if (p.schemaVersion > model::Project::kSchemaVersion)
+        return fail("the project was written by a newer Relume (schema " +
+                    std::to_string(p.schemaVersion) + ", this version reads up to " +
+                    std::to_string(model::Project::kSchemaVersion) + "); update Relume to open it");
+    if (p.schemaVersion < 1) return fail("invalid schema version " + std::to_string(p.schemaVersion));
+    try {
+        p.name = j.value("name", "");
+        p.meshFile = j.at("mesh").at("file").get<std::string>();
+        p.meshOriginalName = j.at("mesh").value("original", "");
+        for (const auto& v : j.at("views")) {
+            model::View view;
+            view.name = v.at("name").get<std::string>();
+            auto cam = cameraFromJson(v.at("camera"));
+            if (!cam) return fail("view \"" + view.name + "\": " + cam.error().message);
+            view.camera = *cam;
+            p.views.push_back(view);
+        }
+        for (const auto& ph : j.at("photos")) {
+            auto photo = photoFromJson(ph, p.views.size());
+            if (!photo) return std::unexpected(photo.error());
+            p.photos.push_back(*photo);
+        }
+        const json s = j.value("settings", json::object());
+        auto model = model::parseModel(s.value("model", "cos-cubic"));
+        if (!model) return fail("unknown reflectance model in settings");
+        p.settings.model = *model;
+        p.settings.saturation = s.value("saturation", p.settings.saturation);
+        p.settings.ambient = s.value("ambient", p.settings.ambient);
+        p.settings.depthMapSize = s.value("depth_map_size", p.settings.depthMapSize);
+        p.nextPhotoId = j.value("next_photo_id", 1);
+    } catch (const json::exception& e) {
+        return fail(std::string("the manifest is malformed: ") + e.what());
+    }
+    for (const auto& ph : p.photos) p.nextPhotoId = std::max(p.nextPhotoId, ph.id + 1);
+    return p;
+}
+
+json projectToJson(const model::Project& p) {
+    json views = json::array();
+    for (const auto& v : p.views) views.push_back({{"name", v.name}, {"camera", cameraToJson(v.camera)}});
+    json photos = json::array();
+    for (const auto& ph : p.photos) {
+        json light = nullptr;
+        if (ph.light) light = {ph.light->x(), ph.light->y(), ph.light->z()};
+        photos.push_back({{"id", ph.id},
+                          {"file", ph.file},
+                          {"original", ph.originalName},
+                          {"view", ph.view},
+                          {"light", light},
+                          {"role", model::roleName(ph.role)},
+                          {"status", model::statusName(ph.status)},
+                          {"message", ph.message}});
+    }
+    return {{"format", "relume-project"},
+            {"schema", model::Project::kSchemaVersion},
+            {"name", p.name},
+            {"mesh", {{"file", p.meshFile}, {"original", p.meshOriginalName}}},
+            {"views", views},
+            {"photos", photos},
+            {"settings",
+             {{"model", std::string(model::modelName(p.settings.model))},
+              {"saturation", p.settings.saturation},
+              {"ambient", p.settings.ambient},
+              {"depth_map_size", p.settings.depthMapSize}}},
+            {"next_photo_id", p.nextPhotoId}};
+}
+
+Expected<model::Project> loadProject(const fs::path& folder) {
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec))
+        return fail(folder.string() + ": no such project folder (create one with `relume new`)");
+    const fs::path manifest = folder / kManifestName;
+    auto text = readFile(manifest);
+    if (!text) return fail(folder.string() + " is not a Relume project: " + text.error().message);
+    json j = json::parse(*text, nullptr, false);
+    if (j.is_discarded()) return fail(manifest.string() + ": not valid JSON (corrupt or truncated)");
+    return withContext(projectFromJson(j), manifest.string() + ": ");
+}
+
+Status saveProject(const fs::path& folder, const model::Project& p) {
+    return writeFileAtomic(folder / kManifestName, projectToJson(p).dump(2) + "\n");
+}
+
+fs::path cacheFolder(const fs::path& projectFolder) { return projectFolder / "cache"; }
+
+}  // namespace relume::io

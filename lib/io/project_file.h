@@ -1,0 +1,27 @@
+#pragma once
+// The project folder NAME.relume/:
+//   project.json          the manifest (schema below, versioned by "schema")
+//   mesh/                 a copy of the user's mesh, never modified
+//   photos/               copies of the original photos, never modified
+//   cache/                derived data (samples, fits) that can always be rebuilt
+// Saving writes project.json atomically; opening a manifest from a newer schema fails.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "base/error.h"
+#include "model/project.h"
+
+namespace relume::io {
+
+constexpr const char* kManifestName = "project.json";
+
+Expected<model::Project> projectFromJson(const nlohmann::json& j);
+nlohmann::json projectToJson(const model::Project& p);
+
+// Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer.
+Expected<model::Project> loadProject(const std::filesystem::path& folder);
+Status saveProject(const std::filesystem::path& folder, const model::Project& p);
+
+std::filesystem::path cacheFolder(const std::filesystem::path& projectFolder);
+
+}  // namespace relume::io

@@ -1,0 +1,35 @@
+#pragma once
+// A triangle mesh as plain arrays. Frame: the mesh's own world coordinates, never rescaled
+// (usually millimetres or metres, whatever the scan used). Normals are unit length.
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products wherever meshes are used
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace relume::model {
+
+using Vec3f = Eigen::Vector3f;
+using Triangle = std::array<std::uint32_t, 3>;
+
+struct Mesh {
+    std::vector<Vec3f> positions;
+    std::vector<Vec3f> normals;  // one per position
+    std::vector<Triangle> triangles;
+
+    std::size_t vertexCount() const { return positions.size(); }
+};
+
+struct Bounds {
+    Vec3f min, max;
+    Vec3f center() const { return (min + max) * 0.5f; }
+    float diagonal() const { return (max - min).norm(); }
+};
+
+Bounds bounds(const Mesh& mesh);
+
+// Area-weighted vertex normals (the sum of the unnormalised face normals around each vertex).
+// Vertices on no face keep a zero normal.
+void computeAreaWeightedNormals(Mesh& mesh);
+
+}  // namespace relume::model

@@ -1,0 +1,60 @@
+#pragma once
+// The project of record: what the manifest (project.json) stores. Plain values; reading and
+// writing live in io/project_file.h. Lights are world-frame unit vectors (see light.h).
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/camera.h"
+#include "model/reflectance.h"
+
+namespace relume::model {
+
+enum class PhotoRole { Fit, Control, Skipped };
+// new: registered, not projected yet; projected: samples in the cache; failed: see message.
+enum class PhotoStatus { New, Projected, Failed };
+
+struct View {
+    std::string name;
+    Camera camera;
+};
+
+struct Photo {
+    int id = 0;                // stable, never reused within a project
+    std::string file;          // relative to the project folder, e.g. "photos/0003_img.jpg"
+    std::string originalName;  // base name as given by the user (matches .lp entries)
+    int view = 0;              // index into Project::views
+    std::optional<Eigen::Vector3d> light;  // world frame, unit; absent until known
+    PhotoRole role = PhotoRole::Fit;
+    PhotoStatus status = PhotoStatus::New;
+    std::string message;       // why it failed, or a calibration note
+};
+
+struct Settings {
+    ReflectanceModel model = ReflectanceModel::CosCubic;
+    double saturation = 0.98;  // a sample is dropped when any linear channel is ≥ this
+    double ambient = 0.0;      // rendered colour in shadow = ambient × polynomial part
+    int depthMapSize = 2048;   // longest side of depth and shadow maps, pixels
+};
+
+struct Project {
+    static constexpr int kSchemaVersion = 1;
+    int schemaVersion = kSchemaVersion;
+    std::string name;
+    std::string meshFile;          // relative to the project folder, e.g. "mesh/bunny.ply"
+    std::string meshOriginalName;
+    std::vector<View> views;
+    std::vector<Photo> photos;
+    Settings settings;
+    int nextPhotoId = 1;
+
+    const Photo* findPhoto(int id) const;
+};
+
+const char* roleName(PhotoRole r);    // "fit" | "control" | "skipped"
+const char* statusName(PhotoStatus s);  // "new" | "projected" | "failed"
+std::optional<PhotoRole> parseRole(std::string_view s);
+std::optional<PhotoStatus> parseStatus(std::string_view s);
+
+}  // namespace relume::model

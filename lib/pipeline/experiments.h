@@ -1,0 +1,53 @@
+#pragma once
+// Accuracy experiments on synthetic scenes and real RTI sets, shared by `relume bench` (which
+// reports them) and the tests (which hold them to thresholds). Each runs the real pipeline:
+// photos on disk, a project, fit, validation against control photos.
+#include <filesystem>
+#include <string>
+
+#include "base/error.h"
+#include "base/job.h"
+#include "fit/fitter.h"
+#include "model/mesh.h"
+#include "model/reflectance.h"
+#include "synth/acquisition.h"
+#include "synth/materials.h"
+
+namespace relume::pipeline {
+
+struct ExperimentResult {
+    std::string name;
+    model::ReflectanceModel model;
+    int maxDegree = 3;
+    std::size_t fitPhotos = 0, controlPhotos = 0, vertices = 0;
+    std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
+    double meanPsnrSrgb = 0, meanPsnrLinear = 0;
+    // Only for materials that are exactly a model: largest |fitted − true| coefficient over the
+    // fitted vertices, and the number of fitted vertices compared.
+    double maxCoefficientError = -1;
+};
+
+// Renders the acquisition into `folder`/acquisition (reused when `reuseAcquisition` and present),
+// builds `folder`/NAME.relume and fits with each call's model and degree.
+struct SyntheticExperiment {
+    std::string name;
+    const model::Mesh* mesh;
+    const synth::Material* material;
+    synth::AcquisitionSpec spec;
+};
+
+Expected<ExperimentResult> runSyntheticExperiment(const std::filesystem::path& folder,
+                                                  const SyntheticExperiment& experiment,
+                                                  model::ReflectanceModel model,
+                                                  const fit::FitOptions& fitOptions = {},
+                                                  const Job& job = Job::quiet());
+
+// Imports the RTI folder (relief by photometric stereo), holds out every `controlEvery`-th photo
+// and reports the control PSNR of each model.
+Expected<ExperimentResult> runRtiExperiment(const std::filesystem::path& folder,
+                                            const std::filesystem::path& rtiFolder,
+                                            model::ReflectanceModel model, int controlEvery = 8,
+                                            const fit::FitOptions& fitOptions = {},
+                                            const Job& job = Job::quiet());
+
+}  // namespace relume::pipeline

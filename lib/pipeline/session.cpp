@@ -1,0 +1,349 @@
+#include "pipeline/session.h"
+
+#include <algorithm>
+#include <cctype>
+#include <sstream>
+
+#include "base/log.h"
+#include "io/atomic_file.h"
+#include "io/camera_json.h"
+#include "io/image_io.h"
+#include "io/lp_file.h"
+#include "io/project_file.h"
+#include "model/light.h"
+#include "samples/sample_cache.h"
+
+namespace relume::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Bump when the projection changes what it keeps, so that old caches are rebuilt.
+constexpr std::uint64_t kProjectionVersion = 1;
+
+std::uint64_t meshFingerprint(const model::Mesh& m) {
+    std::uint64_t h = samples::fingerprint(m.positions.data(), m.positions.size() * sizeof(model::Vec3f));
+    h = samples::fingerprint(m.normals.data(), m.normals.size() * sizeof(model::Vec3f), h);
+    return samples::fingerprint(m.triangles.data(), m.triangles.size() * sizeof(model::Triangle), h);
+}
+
+bool isNumber(const std::string& s) {
+    return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+}  // namespace
+
+bool isFitCandidate(const model::Photo& p) {
+    return p.role == model::PhotoRole::Fit && p.light && p.status != model::PhotoStatus::Failed;
+}
+
+Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFile,
+                                  const model::Settings& settings) {
+    std::error_code ec;
+    if (fs::exists(folder, ec) && !(fs::is_directory(folder, ec) && fs::is_empty(folder, ec)))
+        return fail(folder.string() + " already exists; choose a new project name or remove it");
+    auto loaded = io::loadMesh(meshFile);
+    if (!loaded) return std::unexpected(loaded.error());
+    const bool created = !fs::exists(folder, ec);
+    fs::create_directories(folder / "mesh", ec);
+    if (ec) return fail(folder.string() + ": cannot create the project folder (" + ec.message() + ")");
+    Session s;
+    s.m_folder = folder;
+    s.m_project.name = folder.stem().string();
+    s.m_project.meshFile = "mesh/" + meshFile.filename().string();
+    s.m_project.meshOriginalName = meshFile.filename().string();
+    s.m_project.settings = settings;
+    s.m_mesh = std::move(loaded->mesh);
+    s.m_meshReport = loaded->report;
+    s.m_meshFingerprint = meshFingerprint(s.m_mesh);
+    s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
+    Status st = io::copyFileAtomic(meshFile, folder / s.m_project.meshFile);
+    if (st) st = s.save();
+    if (!st) {
+        if (created) fs::remove_all(folder, ec);
+        else fs::remove_all(folder / "mesh", ec);
+        return std::unexpected(st.error());
+    }
+    return s;
+}
+
+Expected<Session> Session::open(const fs::path& folder) {
+    auto project = io::loadProject(folder);
+    if (!project) return std::unexpected(project.error());
+    auto loaded = io::loadMesh(folder / project->meshFile);
+    if (!loaded) return fail("the project's mesh cannot be read: " + loaded.error().message);
+    Session s;
+    s.m_folder = folder;
+    s.m_project = std::move(*project);
+    s.m_mesh = std::move(loaded->mesh);
+    s.m_meshReport = loaded->report;
+    s.m_meshFingerprint = meshFingerprint(s.m_mesh);
+    s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
+    return s;
+}
+
+Status Session::save() { return io::saveProject(m_folder, m_project); }
+
+Expected<int> Session::resolveView(const std::string& v) const {
+    const auto& views = m_project.views;
+    if (views.empty()) return fail("the project has no view yet; add one with `relume add-view`");
+    for (std::size_t i = 0; i < views.size(); ++i)
+        if (views[i].name == v) return static_cast<int>(i);
+    if (isNumber(v)) {
+        const long i = std::stol(v);
+        if (i >= 0 && static_cast<std::size_t>(i) < views.size()) return static_cast<int>(i);
+    }
+    std::string names;
+    for (std::size_t i = 0; i < views.size(); ++i)
+        names += (i ? ", " : "") + std::to_string(i) + " \"" + views[i].name + "\"";
+    return fail("no view \"" + v + "\" (the project has: " + names + ")");
+}
+
+Expected<int> Session::addView(const model::Camera& camera, std::string name) {
+    if (name.empty()) name = "view" + std::to_string(m_project.views.size());
+    if (isNumber(name)) return fail("a view name cannot be a number (numbers address views by index)");
+    for (const auto& v : m_project.views)
+        if (v.name == name) return fail("a view named \"" + name + "\" already exists");
+    m_project.views.push_back({name, camera});
+    if (auto st = save(); !st) {
+        m_project.views.pop_back();
+        return std::unexpected(st.error());
+    }
+    return static_cast<int>(m_project.views.size() - 1);
+}
+
+Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::path>& files,
+                                             const LightSource& lights, model::PhotoRole role,
+                                             const Job& job) {
+    if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size())
+        return fail("no view " + std::to_string(view));
+    if (files.empty()) return fail("no photo given");
+    if (lights.fixed && lights.lpFile) return fail("give either --light or --lp, not both");
+    const model::Camera& camera = m_project.views[view].camera;
+    AddPhotosResult result;
+    std::optional<io::LpFile> lp;
+    if (lights.lpFile) {
+        auto read = io::readLp(*lights.lpFile);
+        if (!read) return std::unexpected(read.error());
+        lp = std::move(*read);
+        for (const auto& n : lp->notes) result.notes.push_back(lights.lpFile->filename().string() + ": " + n);
+    }
+    std::optional<Eigen::Vector3d> fixedWorld;
+    if (lights.fixed) {
+        auto d = model::normalizedDirection(*lights.fixed);
+        if (!d) return fail("--light: " + d.error().message);
+        fixedWorld = model::lpToWorld(*d, camera);
+    }
+    if (!lights.fixed && !lights.lpFile)
+        result.notes.push_back("no light given: the photos wait for a light before they are fitted");
+
+    // Check everything before copying anything.
+    std::vector<model::Photo> added;
+    int nextId = m_project.nextPhotoId;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        job.checkCancelled();
+        const fs::path& f = files[i];
+        auto size = io::imageSize(f);
+        if (!size) return std::unexpected(size.error());
+        if (size->width != camera.width || size->height != camera.height)
+            return fail(f.string() + ": the photo is " + std::to_string(size->width) + "×" +
+                        std::to_string(size->height) + " but view \"" + m_project.views[view].name +
+                        "\" has a " + std::to_string(camera.width) + "×" + std::to_string(camera.height) +
+                        " camera; add it to a view with a matching camera");
+        model::Photo p;
+        p.id = nextId++;
+        p.originalName = f.filename().string();
+        char prefix[16];
+        std::snprintf(prefix, sizeof prefix, "%04d_", p.id);
+        p.file = "photos/" + std::string(prefix) + p.originalName;
+        p.view = view;
+        p.role = role;
+        if (fixedWorld) p.light = fixedWorld;
+        if (lp) {
+            const io::LpEntry* e = lp->find(p.originalName);
+            if (!e)
+                return fail(f.string() + ": not listed in " + lights.lpFile->string() +
+                            " (each photo needs a line `" + p.originalName + " x y z`)");
+            p.light = model::lpToWorld(e->light, camera);
+        }
+        added.push_back(p);
+        job.report(0.8 * (i + 1) / files.size(), "checking photos");
+    }
+
+    std::error_code ec;
+    const fs::path photoFolder = m_folder / "photos";
+    std::vector<fs::path> copied;
+    if (!fs::exists(photoFolder, ec)) {
+        fs::create_directories(photoFolder, ec);
+        if (ec) return fail(photoFolder.string() + ": cannot create the folder (" + ec.message() + ")");
+        copied.push_back(photoFolder);  // removed again on failure, after the files in it
+    }
+    auto undo = [&] {
+        for (auto it = copied.rbegin(); it != copied.rend(); ++it) fs::remove(*it, ec);
+    };
+    for (std::size_t i = 0; i < added.size(); ++i) {
+        const fs::path target = m_folder / added[i].file;
+        if (auto st = io::copyFileAtomic(files[i], target); !st) {
+            undo();
+            return std::unexpected(st.error());
+        }
+        copied.push_back(target);
+    }
+    const model::Project before = m_project;
+    for (auto& p : added) {
+        m_project.photos.push_back(p);
+        result.ids.push_back(p.id);
+    }
+    m_project.nextPhotoId = nextId;
+    if (auto st = save(); !st) {
+        m_project = before;
+        undo();
+        return std::unexpected(st.error());
+    }
+    job.report(1.0, "photos added");
+    return result;
+}
+
+Status Session::setModel(model::ReflectanceModel m) {
+    if (m_project.settings.model == m) return {};
+    const model::Settings before = m_project.settings;
+    m_project.settings.model = m;
+    if (auto st = save(); !st) {
+        m_project.settings = before;
+        return st;
+    }
+    return {};
+}
+
+samples::ProjectionOptions Session::projectionOptions() const {
+    samples::ProjectionOptions o;
+    o.saturation = m_project.settings.saturation;
+    o.depthMapSize = m_project.settings.depthMapSize;
+    return o;
+}
+
+std::uint64_t Session::cacheKey(const model::Photo& p) const {
+    std::ostringstream key;
+    key.precision(17);
+    key << kProjectionVersion << '|' << m_meshFingerprint << '|' << p.file << '|'
+        << io::cameraToJson(m_project.views[p.view].camera).dump() << '|' << p.light->x() << ','
+        << p.light->y() << ',' << p.light->z() << '|' << m_project.settings.saturation << '|'
+        << m_project.settings.depthMapSize;
+    std::error_code ec;
+    key << '|' << fs::file_size(photoPath(p), ec);
+    const std::string s = key.str();
+    return samples::fingerprint(s.data(), s.size());
+}
+
+fs::path Session::cachePath(const model::Photo& p) const {
+    return io::cacheFolder(m_folder) / "samples" / ("photo_" + std::to_string(p.id) + ".bin");
+}
+
+Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const Job& job,
+                                                    bool* fromCache) {
+    const std::uint64_t key = cacheKey(p);
+    if (auto cached = samples::readSampleCache(cachePath(p), key, m_mesh.vertexCount())) {
+        *fromCache = true;
+        return std::move(*cached);
+    }
+    *fromCache = false;
+    auto image = io::loadLinearImage(photoPath(p));
+    if (!image) return std::unexpected(image.error());
+    auto projected = samples::projectPhoto(m_mesh, m_project.views[p.view].camera, *p.light, image->rgb,
+                                           p.id, projectionOptions(), job);
+    if (!projected) return fail(photoPath(p).string() + ": " + projected.error().message);
+    if (auto st = samples::writeSampleCache(cachePath(p), *projected, key); !st)
+        log::warning("the sample cache could not be written (" + st.error().message +
+                     "); results are correct but will be recomputed next time");
+    return projected;
+}
+
+Expected<FitSummary> Session::updateSamples(const Job& job) {
+    FitSummary summary;
+    // Drop samples of photos that are no longer fit photos.
+    std::vector<int> stale;
+    for (const auto& ps : m_store.photos()) {
+        const model::Photo* p = m_project.findPhoto(ps.photoId());
+        if (!p || !isFitCandidate(*p)) stale.push_back(ps.photoId());
+    }
+    for (int id : stale) m_store.remove(id);
+    if (!stale.empty()) m_moments.reset();
+
+    std::vector<std::size_t> todo;
+    for (std::size_t i = 0; i < m_project.photos.size(); ++i)
+        if (isFitCandidate(m_project.photos[i])) todo.push_back(i);
+    bool statusChanged = false;
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+        job.checkCancelled();
+        model::Photo& p = m_project.photos[todo[k]];
+        const std::string stage = "projecting photo " + std::to_string(k + 1) + "/" + std::to_string(todo.size());
+        const Job sub([&](double f, const std::string&) { job.report((k + f) / todo.size(), stage); },
+                      nullptr, job.threads());
+        job.report(static_cast<double>(k) / todo.size(), stage);
+        if (m_store.find(p.id)) {
+            ++summary.photosFromCache;
+            continue;
+        }
+        bool fromCache = false;
+        auto s = samplesFor(p, sub, &fromCache);
+        if (!s) {
+            p.status = model::PhotoStatus::Failed;
+            p.message = s.error().message;
+            statusChanged = true;
+            ++summary.photosFailed;
+            log::warning("photo " + std::to_string(p.id) + " skipped: " + p.message);
+            continue;
+        }
+        ++(fromCache ? summary.photosFromCache : summary.photosProjected);
+        if (p.status != model::PhotoStatus::Projected) {
+            p.status = model::PhotoStatus::Projected;
+            p.message.clear();
+            statusChanged = true;
+        }
+        m_store.add(std::move(*s));
+        m_moments.reset();
+    }
+    if (statusChanged)
+        if (auto st = save(); !st) log::warning("the photo status could not be saved: " + st.error().message);
+    summary.photosUsed = m_store.photos().size();
+    summary.samples = m_store.keptCount();
+    summary.sampleStoreBytes = m_store.memoryBytes();
+    job.report(1.0, "samples up to date");
+    return summary;
+}
+
+Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
+                                      const fit::FitOptions& options) {
+    auto s = updateSamples(job);
+    if (!s) return std::unexpected(s.error());
+    if (!m_moments || m_moments->model() != m_project.settings.model)
+        m_moments = samples::Moments::build(m_project.settings.model, m_mesh, m_store, job.threads());
+    job.report(0.0, "fitting");
+    fit::FitResult r = fit::fitVertices(*m_moments, options, job);
+    s->fitted = r.count(fit::VertexState::Fitted);
+    s->underDetermined = r.count(fit::VertexState::UnderDetermined);
+    s->unobserved = r.count(fit::VertexState::Unobserved);
+    if (summary) *summary = *s;
+    job.report(1.0, "fitting");
+    return r;
+}
+
+Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
+    const model::Photo* p = m_project.findPhoto(photoId);
+    if (!p) return fail("no photo " + std::to_string(photoId));
+    if (!p->light) return fail("photo " + std::to_string(photoId) + " has no light yet");
+    if (p->role != model::PhotoRole::Fit)
+        return fail("photo " + std::to_string(photoId) + " is a " + model::roleName(p->role) +
+                    " photo; only fit photos enter the fit");
+    if (!m_moments || m_moments->model() != m_project.settings.model)
+        m_moments = samples::Moments::build(m_project.settings.model, m_mesh, m_store, job.threads());
+    bool fromCache = false;
+    auto s = samplesFor(*p, job, &fromCache);
+    if (!s) return std::unexpected(s.error());
+    if (const auto* old = m_store.find(photoId)) m_moments->subtract(m_mesh, *old, job.threads());
+    m_moments->add(m_mesh, *s, job.threads());
+    m_store.add(std::move(*s));
+    return fit::fitVertices(*m_moments, {}, job);
+}
+
+}  // namespace relume::pipeline

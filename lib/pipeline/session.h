@@ -1,0 +1,103 @@
+#pragma once
+// The acquisition session: the one API that the CLI and the studio both drive. It owns the
+// project of record, its mesh, the sample store and the moments, and keeps the project folder
+// consistent: every change is validated first, files are copied before the manifest that names
+// them is saved atomically, and a failure removes what it copied, so the folder is always either
+// the old or the new state.
+//
+// Incremental use (the studio, one photo at a time):  addPhotos → ingest(photo) → fit result.
+// Batch use (the CLI):                                 addPhotos ... → fit(job).
+// Long calls take a Job for progress and cancellation; a cancelled call leaves the project as
+// it was (it throws relume::Cancelled, caught at the top of the run).
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/error.h"
+#include "base/job.h"
+#include "fit/fitter.h"
+#include "io/mesh_io.h"
+#include "model/project.h"
+#include "samples/moments.h"
+#include "samples/projection.h"
+#include "samples/sample_store.h"
+
+namespace relume::pipeline {
+
+// How the photos of one add-photo call get their lights (lp frame of their view).
+struct LightSource {
+    std::optional<Eigen::Vector3d> fixed;         // --light X,Y,Z for every photo
+    std::optional<std::filesystem::path> lpFile;  // --lp FILE, matched by base name
+};
+
+struct AddPhotosResult {
+    std::vector<int> ids;
+    std::vector<std::string> notes;  // .lp quirks and the like
+};
+
+struct FitSummary {
+    std::size_t photosUsed = 0, photosProjected = 0, photosFromCache = 0, photosFailed = 0;
+    std::size_t samples = 0;
+    std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
+    std::size_t sampleStoreBytes = 0;
+};
+
+class Session {
+public:
+    // Creates the project folder (must not exist or be empty) with a copy of the mesh.
+    static Expected<Session> create(const std::filesystem::path& folder,
+                                    const std::filesystem::path& meshFile,
+                                    const model::Settings& settings = {});
+    static Expected<Session> open(const std::filesystem::path& folder);
+
+    const std::filesystem::path& folder() const { return m_folder; }
+    const model::Project& project() const { return m_project; }
+    const model::Mesh& mesh() const { return m_mesh; }
+    const io::MeshReport& meshReport() const { return m_meshReport; }
+    const samples::SampleStore& store() const { return m_store; }
+
+    // A view by name, or by index when the text is a number.
+    Expected<int> resolveView(const std::string& nameOrIndex) const;
+    Expected<int> addView(const model::Camera& camera, std::string name);
+    // Checks every photo (readable, same size as the view's camera, a valid light), then copies
+    // them in and saves; all or nothing.
+    Expected<AddPhotosResult> addPhotos(int view, const std::vector<std::filesystem::path>& files,
+                                        const LightSource& lights, model::PhotoRole role,
+                                        const Job& job = Job::quiet());
+    Status setModel(model::ReflectanceModel m);
+
+    // Brings the sample store up to date for every fit photo with a light: loads valid cache
+    // entries, projects the others (and caches them). Photos that cannot be read are marked
+    // failed in the manifest, with the reason.
+    Expected<FitSummary> updateSamples(const Job& job = Job::quiet());
+    // updateSamples, then the moments and the per-vertex fit of the project's model.
+    Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
+                                 const fit::FitOptions& options = {});
+    // Incremental: project one photo, add it to the moments and refit, O(vertices).
+    Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
+
+    std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
+    samples::ProjectionOptions projectionOptions() const;
+
+private:
+    Session() = default;
+    Status save();
+    std::uint64_t cacheKey(const model::Photo& p) const;
+    std::filesystem::path cachePath(const model::Photo& p) const;
+    // Projects one photo (or loads it from the cache); sets *fromCache.
+    Expected<samples::PhotoSamples> samplesFor(const model::Photo& p, const Job& job, bool* fromCache);
+
+    std::filesystem::path m_folder;
+    model::Project m_project;
+    model::Mesh m_mesh;
+    io::MeshReport m_meshReport;
+    std::uint64_t m_meshFingerprint = 0;
+    samples::SampleStore m_store;
+    std::optional<samples::Moments> m_moments;  // valid for m_store and the current model
+};
+
+bool isFitCandidate(const model::Photo& p);
+
+}  // namespace relume::pipeline

@@ -1,0 +1,69 @@
+#include "pipeline/validation.h"
+
+#include "io/image_io.h"
+#include "render/relight_renderer.h"
+
+namespace relume::pipeline {
+namespace fs = std::filesystem;
+
+Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
+                                    const fs::path& errorMapFolder, const Job& job) {
+    const auto& project = session.project();
+    std::vector<const model::Photo*> controls;
+    for (const auto& p : project.photos)
+        if (p.role == model::PhotoRole::Control && p.light) controls.push_back(&p);
+    if (controls.empty())
+        return fail("the project has no control photo with a light; add some with `relume add-photo --control`");
+    if (!errorMapFolder.empty()) {
+        std::error_code ec;
+        fs::create_directories(errorMapFolder, ec);
+        if (ec) return fail(errorMapFolder.string() + ": cannot create the folder (" + ec.message() + ")");
+    }
+    ValidationReport report;
+    render::RenderOptions ro;
+    ro.ambient = project.settings.ambient;
+    ro.shadowMapSize = project.settings.depthMapSize;
+    const float saturation = static_cast<float>(project.settings.saturation);
+    for (std::size_t i = 0; i < controls.size(); ++i) {
+        job.checkCancelled();
+        job.report(static_cast<double>(i) / controls.size(), "validating control photos");
+        const model::Photo& p = *controls[i];
+        auto photo = io::loadLinearImage(session.photoPath(p));
+        if (!photo) return std::unexpected(photo.error());
+        const auto& camera = project.views[p.view].camera;
+        if (photo->rgb.cols != camera.width || photo->rgb.rows != camera.height)
+            return fail(session.photoPath(p).string() + ": size differs from its view's camera");
+        const auto rendered = render::renderRelit(session.mesh(), fit, camera, *p.light, ro, job);
+        cv::Mat mask = rendered.modelled.clone();
+        for (int y = 0; y < mask.rows; ++y) {
+            const auto* px = photo->rgb.ptr<cv::Vec3f>(y);
+            auto* m = mask.ptr<std::uint8_t>(y);
+            for (int x = 0; x < mask.cols; ++x)
+                if (px[x][0] >= saturation || px[x][1] >= saturation || px[x][2] >= saturation) m[x] = 0;
+        }
+        const auto cmp = render::compareImages(rendered.rgba, photo->rgb, mask);
+        ControlResult r;
+        r.photo = p.id;
+        r.file = p.originalName;
+        r.psnrSrgb = cmp.psnrSrgb;
+        r.psnrLinear = cmp.psnrLinear;
+        r.rmseLinear = cmp.rmseLinear;
+        r.rmseSrgb = cmp.rmseSrgb;
+        r.pixels = cmp.pixels;
+        if (!errorMapFolder.empty()) {
+            r.errorMap = errorMapFolder / ("error_photo_" + std::to_string(p.id) + ".png");
+            if (auto st = io::writePng8(r.errorMap, cmp.errorMap); !st) return std::unexpected(st.error());
+        }
+        report.photos.push_back(r);
+    }
+    for (const auto& r : report.photos) {
+        report.meanPsnrSrgb += r.psnrSrgb / report.photos.size();
+        report.meanPsnrLinear += r.psnrLinear / report.photos.size();
+        report.meanRmseLinear += r.rmseLinear / report.photos.size();
+        report.meanRmseSrgb += r.rmseSrgb / report.photos.size();
+    }
+    job.report(1.0, "validating control photos");
+    return report;
+}
+
+}  // namespace relume::pipeline

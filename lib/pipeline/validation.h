@@ -1,0 +1,36 @@
+#pragma once
+// Validation against control photos (METHOD.md "Validation", paper 5.3): each control photo's
+// camera and light are rendered with the fitted model and compared with the photo on the
+// object's pixels: pixels the model covers, where the photo is not clipped.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "base/error.h"
+#include "base/job.h"
+#include "fit/fitter.h"
+#include "pipeline/session.h"
+#include "render/error_map.h"
+
+namespace relume::pipeline {
+
+struct ControlResult {
+    int photo = 0;
+    std::string file;
+    double psnrSrgb = 0, psnrLinear = 0, rmseLinear = 0, rmseSrgb = 0;
+    std::size_t pixels = 0;
+    std::filesystem::path errorMap;  // empty when not written
+};
+
+struct ValidationReport {
+    std::vector<ControlResult> photos;
+    double meanPsnrSrgb = 0, meanPsnrLinear = 0, meanRmseLinear = 0, meanRmseSrgb = 0;
+};
+
+// Writes error maps (PNG) into errorMapFolder when it is not empty. Fails when the project has no
+// control photo with a light.
+Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
+                                    const std::filesystem::path& errorMapFolder,
+                                    const Job& job = Job::quiet());
+
+}  // namespace relume::pipeline

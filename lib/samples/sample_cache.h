@@ -1,0 +1,26 @@
+#pragma once
+// On-disk cache of one photo's samples (derived data: deleting it only costs a re-projection).
+// Binary, little-endian: "RLMS", u32 version, u64 key, u64 vertexCount, i32 photoId,
+// f32[3] camera centre, f32[3] light, u64 keptCount, u64 bit words[(vertexCount+63)/64],
+// u16[3] rgb × keptCount. The key fingerprints every input of the projection; a mismatch means
+// stale, and the caller re-projects.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+
+#include "base/error.h"
+#include "samples/sample_store.h"
+
+namespace relume::samples {
+
+Status writeSampleCache(const std::filesystem::path& path, const PhotoSamples& samples,
+                        std::uint64_t key);
+
+// nullopt when the file is absent, stale (other key or vertex count) or damaged.
+std::optional<PhotoSamples> readSampleCache(const std::filesystem::path& path, std::uint64_t key,
+                                            std::size_t vertexCount);
+
+// FNV-1a, for cache keys.
+std::uint64_t fingerprint(const void* data, std::size_t size, std::uint64_t seed = 1469598103934665603ull);
+
+}  // namespace relume::samples

@@ -1,0 +1,12 @@
+# Debian package of the command-line tool (the studio joins it when it exists).
+set(CPACK_GENERATOR "DEB")
+set(CPACK_PACKAGE_NAME "relume")
+set(CPACK_PACKAGE_VENDOR "Relume")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Relightable per-vertex reflectance from photos under a moving light")
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "Relume team")
+set(CPACK_DEBIAN_PACKAGE_SECTION "graphics")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+install(FILES ${CMAKE_CURRENT_LIST_DIR}/relume.desktop DESTINATION share/applications)
+install(FILES ${CMAKE_CURRENT_LIST_DIR}/org.relume.Relume.metainfo.xml DESTINATION share/metainfo)
+include(CPack)

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests read real data from the shared folder beside the source tree (shared/data/README.md).
+set(RELUME_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_library(relume_test_support STATIC support/test_support.cpp)
+target_include_directories(relume_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relume_test_support PUBLIC relume::pipeline GTest::gtest PRIVATE relume_warnings)
+target_compile_definitions(relume_test_support PUBLIC RELUME_TEST_DATA_DIR="${RELUME_TEST_DATA_DIR}")
+
+add_executable(test_unit
+  unit/test_lp_file.cpp unit/test_light_frames.cpp unit/test_camera_json.cpp
+  unit/test_project_file.cpp unit/test_mesh_io.cpp unit/test_image_io.cpp
+  unit/test_raster.cpp unit/test_sample_store.cpp unit/test_fitter.cpp
+  unit/test_projection.cpp unit/test_render.cpp unit/test_session.cpp)
+target_link_libraries(test_unit PRIVATE relume_test_support OpenMeshCore opencv_imgcodecs GTest::gtest_main relume_warnings)
+gtest_discover_tests(test_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+include(unit/relief_tests.cmake)
+
+# Accuracy of the whole pipeline on synthetic scenes and real RTI data (the issue's figures held
+# to thresholds); runs the library, not the CLI.
+add_executable(test_accuracy e2e/test_accuracy.cpp)
+target_link_libraries(test_accuracy PRIVATE relume_test_support GTest::gtest_main relume_warnings)
+gtest_discover_tests(test_accuracy PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
+
+# The CLI end to end: its exit codes, messages, --json documents and files.
+add_executable(test_cli e2e/test_cli.cpp)
+target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings)
+target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
+add_dependencies(test_cli relume)
+gtest_discover_tests(test_cli PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,70 @@
+// The foundation's accuracy figures, held to the issue's thresholds, through the real pipeline
+// (photos on disk, a project, projection, fit, validation against held-out control photos).
+#include <gtest/gtest.h>
+
+#include "io/mesh_io.h"
+#include "pipeline/experiments.h"
+#include "support/test_support.h"
+#include "synth/shapes.h"
+
+using namespace relume;
+
+TEST(Accuracy, ExactCubicIsRecovered) {
+    test::TempDir dir;
+    const auto mesh = synth::makeIcosphere(4);
+    const auto material = synth::CoefficientMaterial::smooth(mesh, model::ReflectanceModel::Cubic);
+    pipeline::SyntheticExperiment e{"exact", &mesh, &material, {}};
+    e.spec.width = e.spec.height = 768;
+    e.spec.sixteenBit = true;
+    e.spec.chromeSphere = false;
+    e.spec.photo.analyticObject = synth::Sphere{Eigen::Vector3d::Zero(), 1.0};
+    e.spec.minElevationDeg = 5;
+    e.spec.fitLights = 30;
+    e.spec.controlLights = 4;
+    auto r = pipeline::runSyntheticExperiment(dir.path(), e, model::ReflectanceModel::Cubic);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_GT(r->fitted, r->vertices / 3);
+    EXPECT_LE(r->maxCoefficientError, 1e-3);
+    EXPECT_GE(r->meanPsnrLinear, 45.0);
+    EXPECT_GE(r->meanPsnrSrgb, 45.0);
+}
+
+TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
+    test::TempDir dir;
+    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    ASSERT_TRUE(loaded);
+    const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+    pipeline::SyntheticExperiment e{"ggx", &loaded->mesh, &material, {}};
+    e.spec.width = 400;
+    e.spec.height = 300;
+    e.spec.fitLights = 40;
+    e.spec.controlLights = 4;
+    auto cos = pipeline::runSyntheticExperiment(dir / "cos", e, model::ReflectanceModel::CosCubic);
+    ASSERT_TRUE(cos) << cos.error().message;
+    auto cubic = pipeline::runSyntheticExperiment(dir / "cubic", e, model::ReflectanceModel::Cubic);
+    ASSERT_TRUE(cubic) << cubic.error().message;
+    fit::FitOptions constant;
+    constant.maxDegree = 0;
+    auto mean = pipeline::runSyntheticExperiment(dir / "mean", e, model::ReflectanceModel::Cubic, constant);
+    ASSERT_TRUE(mean) << mean.error().message;
+    std::cout << "control PSNR (sRGB): cos-cubic " << cos->meanPsnrSrgb << ", cubic " << cubic->meanPsnrSrgb
+              << ", mean colour " << mean->meanPsnrSrgb << " dB\n";
+    EXPECT_GE(cos->meanPsnrSrgb, mean->meanPsnrSrgb + 3.0);
+    EXPECT_GE(cubic->meanPsnrSrgb, mean->meanPsnrSrgb + 3.0);
+    EXPECT_GT(cos->meanPsnrSrgb, cubic->meanPsnrSrgb);  // the default is the better model
+}
+
+TEST(Accuracy, RealRtiSetWithAPhotometricRelief) {
+    test::TempDir dir;
+    auto cos = pipeline::runRtiExperiment(dir / "cos", test::dataPath("realrti/item3"), model::ReflectanceModel::CosCubic);
+    ASSERT_TRUE(cos) << cos.error().message;
+    auto cubic = pipeline::runRtiExperiment(dir / "cubic", test::dataPath("realrti/item3"), model::ReflectanceModel::Cubic);
+    ASSERT_TRUE(cubic) << cubic.error().message;
+    std::cout << "item3 control PSNR (sRGB): cos-cubic " << cos->meanPsnrSrgb << ", cubic " << cubic->meanPsnrSrgb << " dB\n";
+    EXPECT_EQ(cos->controlPhotos, 9u);
+    EXPECT_GT(cos->fitted, cos->vertices * 8 / 10);
+    // Gold leaf and clipped highlights make item3 hard for a cubic in R·E (richer models are a
+    // later issue); the floor guards against regressions, the gain is the claim.
+    EXPECT_GT(cos->meanPsnrSrgb, 21.0);
+    EXPECT_GT(cos->meanPsnrSrgb, cubic->meanPsnrSrgb + 1.0);
+}

@@ -1,0 +1,287 @@
+// The `relume` command line end to end: real files in, exit codes, one-line errors, --json
+// documents (README "JSON output") and output files checked.
+#include <gtest/gtest.h>
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "io/mesh_io.h"
+#include "support/test_support.h"
+#include "synth/acquisition.h"
+#include "synth/shapes.h"
+
+using namespace relume;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+test::CliResult runRelume(const std::vector<std::string>& args) { return test::runCli(RELUME_CLI, args); }
+
+json relumeJson(const std::vector<std::string>& args) {
+    auto r = runRelume(args);
+    EXPECT_EQ(r.exitCode, 0) << args.front() << ": " << r.err;
+    auto j = json::parse(r.out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << r.out;
+    return j;
+}
+
+// One acquisition shared by the tests of this file: a sphere, 12 fit + 3 control photos.
+struct Acquisition {
+    test::TempDir dir{"relume-cli"};
+    synth::AcquisitionFiles files;
+    fs::path mesh;
+    Acquisition() {
+        const auto sphere = synth::makeIcosphere(4);
+        mesh = dir / "sphere.ply";
+        EXPECT_TRUE(io::saveMeshPly(mesh, sphere));
+        const auto material = synth::CoefficientMaterial::smooth(sphere, model::ReflectanceModel::CosCubic);
+        synth::AcquisitionSpec spec;
+        spec.width = 200;
+        spec.height = 160;
+        spec.fitLights = 12;
+        spec.controlLights = 3;
+        auto f = synth::writeAcquisition(dir / "acq", sphere, material, spec);
+        EXPECT_TRUE(f);
+        files = *f;
+    }
+    std::vector<std::string> fitPhotos() const {
+        std::vector<std::string> out;
+        for (const auto& p : files.fitPhotos) out.push_back(p.string());
+        return out;
+    }
+};
+
+Acquisition& acquisition() {
+    static Acquisition a;
+    return a;
+}
+
+// A project with the view added and the fit and control photos in.
+fs::path makeProject(const std::string& name) {
+    auto& a = acquisition();
+    const fs::path p = a.dir / name;
+    EXPECT_EQ(runRelume({"new", p.string(), "--mesh", a.mesh.string()}).exitCode, 0);
+    EXPECT_EQ(runRelume({"add-view", p.string(), "--camera", a.files.camera.string(), "--name", "front"}).exitCode, 0);
+    std::vector<std::string> args = {"add-photo", p.string(), "--view", "front", "--lp", a.files.lights.string()};
+    for (const auto& f : a.fitPhotos()) args.push_back(f);
+    EXPECT_EQ(runRelume(args).exitCode, 0);
+    std::vector<std::string> control = {"add-photo", p.string(), "--view", "0", "--control", "--lp",
+                                        a.files.lights.string()};
+    for (const auto& f : a.files.controlPhotos) control.push_back(f.string());
+    EXPECT_EQ(runRelume(control).exitCode, 0);
+    return p;
+}
+
+void expectRefused(const std::vector<std::string>& args, const fs::path& project, const std::string& needle) {
+    const auto before = test::snapshot(project);
+    const auto r = runRelume(args);
+    EXPECT_NE(r.exitCode, 0) << needle;
+    EXPECT_EQ(r.err.rfind("relume: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_EQ(test::snapshot(project), before) << "the project changed after: " << r.err;
+}
+
+}  // namespace
+
+TEST(Cli, FullSessionWithJson) {
+    auto& a = acquisition();
+    const std::string p = (a.dir / "full.relume").string();
+    auto created = relumeJson({"new", p, "--mesh", a.mesh.string(), "--json"});
+    EXPECT_EQ(created["mesh"]["vertices"], 2562);
+    EXPECT_EQ(created["model"], "cos-cubic");
+    auto view = relumeJson({"add-view", p, "--camera", a.files.camera.string(), "--name", "front", "--json"});
+    EXPECT_EQ(view["view"], 0);
+    std::vector<std::string> args = {"add-photo", p, "--view", "front", "--lp", a.files.lights.string(), "--json"};
+    for (const auto& f : a.fitPhotos()) args.push_back(f);
+    auto added = relumeJson(args);
+    ASSERT_EQ(added["photos"].size(), 12u);
+    EXPECT_EQ(added["photos"][0], 1);
+    std::vector<std::string> control = {"add-photo", p, "--view", "front", "--control", "--lp", a.files.lights.string(), "--json"};
+    for (const auto& f : a.files.controlPhotos) control.push_back(f.string());
+    EXPECT_EQ(relumeJson(control)["photos"][0], 13);
+
+    auto fit = relumeJson({"fit", p, "--json"});
+    EXPECT_EQ(fit["model"], "cos-cubic");
+    EXPECT_EQ(fit["photos_used"], 12);
+    EXPECT_EQ(fit["photos_projected"], 12);
+    EXPECT_GT(fit["fitted"].get<int>(), 800);
+    EXPECT_EQ(fit["vertices"], 2562);
+    auto again = relumeJson({"fit", p, "--json"});
+    EXPECT_EQ(again["photos_from_cache"], 12);  // derived data reused
+    EXPECT_EQ(again["fitted"], fit["fitted"]);
+
+    auto val = relumeJson({"validate", p, "--json"});
+    ASSERT_EQ(val["photos"].size(), 3u);
+    for (const auto& c : val["photos"]) {
+        for (const char* key : {"photo", "file", "psnr_srgb", "psnr_linear", "rmse", "error_map"})
+            EXPECT_TRUE(c.contains(key)) << key;
+        EXPECT_TRUE(fs::exists(c["error_map"].get<std::string>()));
+        EXPECT_GT(c["psnr_srgb"].get<double>(), 35.0);  // the material is exactly the model
+    }
+    EXPECT_TRUE(val.contains("mean_psnr_srgb") && val.contains("mean_psnr_linear") && val.contains("mean_rmse"));
+
+    const fs::path ply = a.dir / "full.ply";
+    auto exported = relumeJson({"export", p, "--ply", ply.string(), "--json"});
+    EXPECT_EQ(exported["vertices"], 2562);
+    const std::string bytes = test::readText(ply);
+    const auto headerEnd = bytes.find("end_header\n") + 11;
+    const std::string header = bytes.substr(0, headerEnd);
+    for (const char* line : {"format binary_little_endian 1.0", "comment relume model cos-cubic", "property float relume_r0",
+                             "property float relume_b3", "property uchar relume_state", "property ushort relume_samples",
+                             "property list uchar int vertex_indices"})
+        EXPECT_NE(header.find(line), std::string::npos) << line;
+    EXPECT_EQ(bytes.size(), headerEnd + 2562 * (18 * 4 + 3) + 5120 * 13);
+    OpenMesh::TriMesh_ArrayKernelT<> om;  // a generic PLY reader takes it
+    ASSERT_TRUE(OpenMesh::IO::read_mesh(om, ply.string()));
+    EXPECT_EQ(om.n_vertices(), 2562u);
+
+    const fs::path png = a.dir / "relit.png";
+    auto rendered = relumeJson({"render", p, "--view", "front", "--light", "0.2,0.3,0.9", "--out", png.string(), "--json"});
+    EXPECT_GT(rendered["object_pixels"].get<int>(), 5000);
+    EXPECT_GT(rendered["modelled_pixels"].get<int>(), 4000);
+    cv::Mat img = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(img.type(), CV_8UC4);
+    EXPECT_EQ(img.at<cv::Vec4b>(0, 0)[3], 0);
+    EXPECT_EQ(img.at<cv::Vec4b>(80, 100)[3], 255);
+    auto byCamera = runRelume({"render", p, "--camera", a.files.camera.string(), "--light", "0,0,1", "--out",
+                            (a.dir / "cam.png").string()});
+    EXPECT_EQ(byCamera.exitCode, 0) << byCamera.err;
+
+    auto info = relumeJson({"info", p, "--json"});
+    EXPECT_EQ(info["photos"].size(), 15u);
+    EXPECT_EQ(info["photos"][14]["role"], "control");
+    EXPECT_EQ(info["photos"][0]["status"], "projected");
+    EXPECT_NEAR(info["photos"][0]["light_lp"][2].get<double>() * info["photos"][0]["light_lp"][2].get<double>() +
+                    info["photos"][0]["light_lp"][0].get<double>() * info["photos"][0]["light_lp"][0].get<double>() +
+                    info["photos"][0]["light_lp"][1].get<double>() * info["photos"][0]["light_lp"][1].get<double>(),
+                1.0, 1e-9);
+
+    // Switching the model is recorded and used.
+    auto cubic = relumeJson({"fit", p, "--model", "cubic", "--json"});
+    EXPECT_EQ(cubic["model"], "cubic");
+    EXPECT_NE(test::readText(fs::path(p) / "project.json").find("\"model\": \"cubic\""), std::string::npos);
+}
+
+TEST(Cli, BadInputGivesOneClearLineAndChangesNothing) {
+    auto& a = acquisition();
+    const fs::path p = makeProject("bad.relume");
+    const std::string ps = p.string();
+    const std::string photo = a.files.fitPhotos[0].string();
+    expectRefused({"add-photo", ps, "--view", "front", (a.dir / "nope.jpg").string(), "--light", "0,0,1"}, p, "nope.jpg");
+    expectRefused({"add-photo", ps, "--view", "front", photo, "--light", "0,0,0"}, p, "zero length");
+    expectRefused({"add-photo", ps, "--view", "front", photo, "--light", "0,nan,1"}, p, "--light");
+    expectRefused({"add-photo", ps, "--view", "front", photo, "--light", "1,2"}, p, "--light");
+    expectRefused({"add-photo", ps, "--view", "side", photo, "--light", "0,0,1"}, p, "no view \"side\"");
+    cv::Mat wrong(50, 60, CV_8UC3, cv::Scalar(90, 90, 90));
+    cv::imwrite((a.dir / "wrong.png").string(), wrong);
+    expectRefused({"add-photo", ps, "--view", "front", (a.dir / "wrong.png").string(), "--light", "0,0,1"}, p, "60×50");
+    const std::string jpegBytes = [] {
+        std::vector<uchar> buf;
+        cv::Mat m(160, 200, CV_8UC3, cv::Scalar(50, 60, 70));
+        cv::imencode(".jpg", m, buf);
+        return std::string(buf.begin(), buf.end());
+    }();
+    test::writeText(a.dir / "cut.jpg", jpegBytes.substr(0, jpegBytes.size() / 2));
+    expectRefused({"add-photo", ps, "--view", "front", (a.dir / "cut.jpg").string(), "--light", "0,0,1"}, p, "truncated");
+    test::writeText(a.dir / "other.lp", "1\nsomething_else.png 0 0 1\n");
+    expectRefused({"add-photo", ps, "--view", "front", photo, "--lp", (a.dir / "other.lp").string()}, p, "not listed");
+    test::writeText(a.dir / "broken.json", "{\"width\": 200,");
+    expectRefused({"add-view", ps, "--camera", (a.dir / "broken.json").string()}, p, "not valid JSON");
+    expectRefused({"add-view", ps, "--camera", (a.dir / "absent.json").string()}, p, "file not found");
+
+    // Meshes: missing, truncated, NaN, no faces — nothing is created.
+    const fs::path fresh = a.dir / "fresh.relume";
+    expectRefused({"new", fresh.string(), "--mesh", (a.dir / "absent.ply").string()}, fresh, "file not found");
+    const std::string ply = test::readText(a.mesh);
+    test::writeText(a.dir / "cut.ply", ply.substr(0, ply.size() / 2));
+    expectRefused({"new", fresh.string(), "--mesh", (a.dir / "cut.ply").string()}, fresh, "cut.ply");
+    auto withNan = synth::makeIcosphere(1);
+    withNan.positions[3].y() = std::nanf("");
+    ASSERT_TRUE(io::saveMeshPly(a.dir / "nan.ply", withNan));
+    expectRefused({"new", fresh.string(), "--mesh", (a.dir / "nan.ply").string()}, fresh, "non-finite");
+    test::writeText(a.dir / "nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    expectRefused({"new", fresh.string(), "--mesh", (a.dir / "nofaces.obj").string()}, fresh, "no faces");
+    EXPECT_FALSE(fs::exists(fresh));
+
+    // A project from a newer Relume, and a corrupt manifest.
+    std::string manifest = test::readText(p / "project.json");
+    const auto at = manifest.find("\"schema\": 1");
+    ASSERT_NE(at, std::string::npos);
+    manifest.replace(at, 11, "\"schema\": 99");
+    test::writeText(p / "project.json", manifest);
+    expectRefused({"fit", ps}, p, "newer Relume");
+    test::writeText(p / "project.json", manifest.substr(0, 40));
+    expectRefused({"info", ps}, p, "corrupt or truncated");
+}
+
+TEST(Cli, ReadOnlyProjectIsReportedAndUntouched) {
+    auto& a = acquisition();
+    const fs::path mount = a.dir / "ro-mount";
+    test::TmpfsMount ro(mount, "8m");
+    if (!ro.ok()) GTEST_SKIP() << "mounting a tmpfs needs root; this case runs in CI as root";
+    const fs::path p = mount / "p.relume";
+    ASSERT_EQ(runRelume({"new", p.string(), "--mesh", a.mesh.string()}).exitCode, 0);
+    ASSERT_TRUE(ro.remountReadOnly());
+    expectRefused({"add-view", p.string(), "--camera", a.files.camera.string()}, p, "Read-only file system");
+}
+
+TEST(Cli, HelpTeachesEveryCommand) {
+    for (const char* cmd : {"new", "add-view", "add-photo", "import-rti", "fit", "render", "validate", "export", "info",
+                            "bench", "demo"}) {
+        auto r = runRelume({cmd, "--help"});
+        EXPECT_EQ(r.exitCode, 0) << cmd;
+        EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+    }
+    auto unknown = runRelume({"frobnicate"});
+    EXPECT_NE(unknown.exitCode, 0);
+    EXPECT_NE(unknown.err.find("relume: error:"), std::string::npos);
+}
+
+TEST(Cli, ImportRtiBuildsAReliefAndValidates) {
+    auto& a = acquisition();
+    const fs::path p = a.dir / "item3.relume";
+    auto imported = relumeJson({"import-rti", p.string(), test::dataPath("realrti/item3").string(), "--control-every", "8",
+                                "--step", "2", "--json"});
+    EXPECT_EQ(imported["fit_photos"], 63);
+    EXPECT_EQ(imported["control_photos"], 9);
+    EXPECT_TRUE(imported["relief"].get<bool>());
+    EXPECT_EQ(imported["mesh"]["vertices"], 202 * 198);  // every 2nd pixel of 402×395, plus the last column
+    bool noted = false;
+    for (const auto& n : imported["notes"]) noted |= n.get<std::string>().find("extra spaces") != std::string::npos;
+    EXPECT_TRUE(noted) << "item3's count line has trailing spaces";
+    auto fit = relumeJson({"fit", p.string(), "--json"});
+    EXPECT_GT(fit["fitted"].get<int>(), 202 * 198 * 8 / 10);
+    auto val = relumeJson({"validate", p.string(), "--json"});
+    EXPECT_GT(val["mean_psnr_srgb"].get<double>(), 21.0);
+
+    // item12 lists an absent image beyond its declared count: imported with a note. A copy whose
+    // .lp names an absent image inside its count is refused.
+    auto item12 = relumeJson({"import-rti", (a.dir / "item12.relume").string(), test::dataPath("realrti/item12").string(),
+                              "--step", "4", "--json"});
+    EXPECT_EQ(item12["fit_photos"], 47);
+    const fs::path copy = a.dir / "rti-copy";
+    fs::create_directories(copy);
+    for (const auto& e : fs::directory_iterator(test::dataPath("realrti/item3")))
+        if (e.path().filename() != "image05.jpg") fs::copy_file(e.path(), copy / e.path().filename());
+    expectRefused({"import-rti", (a.dir / "missing.relume").string(), copy.string()}, a.dir / "missing.relume", "image05.jpg");
+    EXPECT_FALSE(fs::exists(a.dir / "missing.relume"));
+}
+
+TEST(Cli, DemoRunsOnTheBundledSampleAndOnRti) {
+    auto& a = acquisition();
+    auto demo = relumeJson({"demo", "--out", (a.dir / "demo").string(), "--photos", "16", "--control", "3", "--width",
+                            "240", "--height", "180", "--json"});
+    EXPECT_GT(demo["validation"]["mean_psnr_srgb"].get<double>(), 25.0);
+    EXPECT_TRUE(fs::exists(demo["ply"].get<std::string>()));
+    EXPECT_EQ(demo["renders"].size(), 3u);
+    // Running it again replaces its own output; a foreign folder is refused.
+    EXPECT_EQ(runRelume({"demo", "--out", (a.dir / "demo").string(), "--photos", "8", "--control", "2", "--width", "120",
+                      "--height", "90"}).exitCode, 0);
+    fs::create_directories(a.dir / "precious");
+    test::writeText(a.dir / "precious" / "thesis.txt", "do not delete");
+    expectRefused({"demo", "--out", (a.dir / "precious").string()}, a.dir / "precious", "not an earlier demo output");
+}

@@ -1,0 +1,92 @@
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+
+namespace relume::test {
+namespace fs = std::filesystem;
+
+TempDir::TempDir(const std::string& tag) {
+    static std::atomic<int> counter{0};
+    m_path = fs::temp_directory_path() /
+             (tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(m_path);
+    fs::create_directories(m_path);
+}
+
+TempDir::~TempDir() {
+    std::error_code ec;
+    fs::remove_all(m_path, ec);
+}
+
+fs::path dataPath(const std::string& relative) {
+    const fs::path p = fs::path(RELUME_TEST_DATA_DIR) / relative;
+    EXPECT_TRUE(fs::exists(p)) << "test data missing: " << p << " (shared/data must sit beside the source tree)";
+    return p;
+}
+
+Snapshot snapshot(const fs::path& folder) {
+    Snapshot s;
+    if (!fs::exists(folder)) return s;
+    for (const auto& e : fs::recursive_directory_iterator(folder)) {
+        const std::string rel = fs::relative(e.path(), folder).string();
+        if (e.is_directory()) s[rel + "/"] = "";
+        else s[rel] = std::to_string(std::hash<std::string>{}(readText(e.path())));
+    }
+    return s;
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+CliResult runCli(const std::string& binary, const std::vector<std::string>& args) {
+    static std::atomic<int> counter{0};
+    const fs::path tmp = fs::temp_directory_path();
+    const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
+    const fs::path outFile = tmp / ("relume-cli-out-" + tag), errFile = tmp / ("relume-cli-err-" + tag);
+    std::string cmd = "'" + binary + "'";
+    for (const auto& a : args) {
+        std::string quoted;
+        for (char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+        cmd += " '" + quoted + "'";
+    }
+    cmd += " >'" + outFile.string() + "' 2>'" + errFile.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    CliResult r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = readText(outFile);
+    r.err = readText(errFile);
+    fs::remove(outFile);
+    fs::remove(errFile);
+    return r;
+}
+
+TmpfsMount::TmpfsMount(const fs::path& path, const std::string& size) : m_path(path) {
+    fs::create_directories(path);
+    const std::string options = "size=" + size;
+    m_ok = ::mount("tmpfs", path.c_str(), "tmpfs", 0, options.c_str()) == 0;
+}
+
+TmpfsMount::~TmpfsMount() {
+    if (m_ok) ::umount2(m_path.c_str(), MNT_DETACH);
+}
+
+bool TmpfsMount::remountReadOnly() {
+    return m_ok && ::mount("tmpfs", m_path.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, nullptr) == 0;
+}
+
+}  // namespace relume::test

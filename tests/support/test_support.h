@@ -1,0 +1,55 @@
+#pragma once
+// Helpers for tests: temporary folders, the shared real data, folder snapshots (to prove that a
+// failed command left a project exactly as it was) and running the CLI.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace relume::test {
+
+// A fresh folder under the system temp folder, removed at the end of the scope.
+class TempDir {
+public:
+    explicit TempDir(const std::string& tag = "relume-test");
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::filesystem::path& path() const { return m_path; }
+    std::filesystem::path operator/(const std::string& name) const { return m_path / name; }
+
+private:
+    std::filesystem::path m_path;
+};
+
+// A path under shared/data; fails the current test (with the path) when it does not exist.
+std::filesystem::path dataPath(const std::string& relative);
+
+// Every file and folder under a folder with a hash of its content, for before/after comparisons.
+using Snapshot = std::map<std::string, std::string>;
+Snapshot snapshot(const std::filesystem::path& folder);
+
+struct CliResult {
+    int exitCode = -1;
+    std::string out, err;
+};
+// Runs the relume binary with the arguments (each quoted), capturing stdout and stderr.
+CliResult runCli(const std::string& binary, const std::vector<std::string>& args);
+
+void writeText(const std::filesystem::path& path, const std::string& text);
+std::string readText(const std::filesystem::path& path);
+
+// A small tmpfs mounted at `path` (needs root); unmounted at the end of the scope.
+class TmpfsMount {
+public:
+    TmpfsMount(const std::filesystem::path& path, const std::string& size);
+    ~TmpfsMount();
+    bool ok() const { return m_ok; }
+    bool remountReadOnly();
+
+private:
+    std::filesystem::path m_path;
+    bool m_ok = false;
+};
+
+}  // namespace relume::test

@@ -1,0 +1,91 @@
+#include <gtest/gtest.h>
+
+#include "io/atomic_file.h"
+#include "io/project_file.h"
+#include "support/test_support.h"
+#include "synth/shapes.h"
+
+using namespace relume;
+
+namespace {
+model::Project sampleProject() {
+    model::Project p;
+    p.name = "vase";
+    p.meshFile = "mesh/vase.ply";
+    p.views.push_back({"front", synth::lookAtCamera({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 64, 48, 30)});
+    model::Photo ph;
+    ph.id = 7;
+    ph.file = "photos/0007_a.jpg";
+    ph.originalName = "a.jpg";
+    ph.light = Eigen::Vector3d(0, 0.6, 0.8);
+    ph.role = model::PhotoRole::Control;
+    ph.status = model::PhotoStatus::Projected;
+    p.photos.push_back(ph);
+    p.settings.model = model::ReflectanceModel::Cubic;
+    p.nextPhotoId = 8;
+    return p;
+}
+}  // namespace
+
+TEST(ProjectFile, RoundTrip) {
+    test::TempDir dir;
+    ASSERT_TRUE(io::saveProject(dir.path(), sampleProject()));
+    auto p = io::loadProject(dir.path());
+    ASSERT_TRUE(p) << p.error().message;
+    EXPECT_EQ(p->name, "vase");
+    ASSERT_EQ(p->photos.size(), 1u);
+    EXPECT_EQ(p->photos[0].role, model::PhotoRole::Control);
+    EXPECT_EQ(p->photos[0].status, model::PhotoStatus::Projected);
+    EXPECT_LT((*p->photos[0].light - Eigen::Vector3d(0, 0.6, 0.8)).norm(), 1e-12);
+    EXPECT_EQ(p->settings.model, model::ReflectanceModel::Cubic);
+    EXPECT_EQ(p->nextPhotoId, 8);
+}
+
+TEST(ProjectFile, NewerSchemaIsRefusedClearly) {
+    test::TempDir dir;
+    auto j = io::projectToJson(sampleProject());
+    j["schema"] = model::Project::kSchemaVersion + 1;
+    test::writeText(dir / "project.json", j.dump());
+    auto p = io::loadProject(dir.path());
+    ASSERT_FALSE(p);
+    EXPECT_NE(p.error().message.find("newer Relume"), std::string::npos) << p.error().message;
+}
+
+TEST(ProjectFile, CorruptAndMissingManifests) {
+    test::TempDir dir;
+    auto missing = io::loadProject(dir.path());
+    ASSERT_FALSE(missing);
+    EXPECT_NE(missing.error().message.find("not a Relume project"), std::string::npos);
+    const std::string good = io::projectToJson(sampleProject()).dump();
+    test::writeText(dir / "project.json", good.substr(0, good.size() / 2));
+    auto truncated = io::loadProject(dir.path());
+    ASSERT_FALSE(truncated);
+    EXPECT_NE(truncated.error().message.find("corrupt or truncated"), std::string::npos);
+    EXPECT_FALSE(io::loadProject(dir / "nothing-here"));
+}
+
+TEST(AtomicFile, ReplacesWholeOrNothing) {
+    test::TempDir dir;
+    ASSERT_TRUE(io::writeFileAtomic(dir / "f.txt", std::string_view("old")));
+    ASSERT_TRUE(io::writeFileAtomic(dir / "f.txt", std::string_view("new content")));
+    EXPECT_EQ(test::readText(dir / "f.txt"), "new content");
+    // A failed write (target folder missing) reports the file and leaves no temporary behind.
+    auto st = io::writeFileAtomic(dir / "missing" / "f.txt", std::string_view("x"));
+    ASSERT_FALSE(st);
+    EXPECT_NE(st.error().message.find("f.txt"), std::string::npos);
+    int files = 0;
+    for (auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
+    EXPECT_EQ(files, 1);
+}
+
+TEST(AtomicFile, FullDiskKeepsTheOldContent) {
+    test::TempDir dir;
+    test::TmpfsMount mount(dir / "small", "16k");
+    if (!mount.ok()) GTEST_SKIP() << "mounting a tmpfs needs root; this case runs in CI as root";
+    ASSERT_TRUE(io::writeFileAtomic(dir / "small" / "m.json", std::string_view("{\"ok\":1}")));
+    const std::string big(64 * 1024, 'x');
+    auto st = io::writeFileAtomic(dir / "small" / "m.json", big);
+    ASSERT_FALSE(st);
+    EXPECT_NE(st.error().message.find("m.json"), std::string::npos);
+    EXPECT_EQ(test::readText(dir / "small" / "m.json"), "{\"ok\":1}");
+}
