@@ -96,21 +96,24 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     auto moments = std::make_shared<samples::Moments>(samples::Moments::build(model, w->mesh, w->store, threads));
 
     const std::string sizes = std::to_string(w->mesh.vertexCount()) + "v";
+    // As in a running session: the moments and the fit result keep their storage between refits.
+    auto rebuilt = std::make_shared<samples::Moments>(*moments);
+    auto fitted = std::make_shared<fit::FitResult>(fit::fitVertices(*moments, {}, Job({}, nullptr, threads)));
     benchmark::RegisterBenchmark(("full_refit/" + sizes + "/" + std::to_string(photos) + "photos").c_str(),
-                                 [&](benchmark::State& st) {
+                                 [&, rebuilt, fitted](benchmark::State& st) {
                                      for (auto _ : st) {
-                                         auto m = samples::Moments::build(model, w->mesh, w->store, threads);
-                                         auto fit = fit::fitVertices(m, {}, Job({}, nullptr, threads));
-                                         benchmark::DoNotOptimize(fit.coefficients.data());
+                                         rebuilt->rebuild(model, w->mesh, w->store, threads);
+                                         fit::fitVertices(*rebuilt, {}, Job({}, nullptr, threads), *fitted);
+                                         benchmark::DoNotOptimize(fitted->coefficients.data());
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(3);
     benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
-                                 [&](benchmark::State& st) {
+                                 [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {
                                          moments->add(w->mesh, w->extraPhoto, threads);
-                                         auto fit = fit::fitVertices(*moments, {}, Job({}, nullptr, threads));
-                                         benchmark::DoNotOptimize(fit.coefficients.data());
+                                         fit::fitVertices(*moments, {}, Job({}, nullptr, threads), *fitted);
+                                         benchmark::DoNotOptimize(fitted->coefficients.data());
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(5);
@@ -182,7 +185,7 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
         const auto mesh = synth::makeIcosphere(a.quick ? 4 : 5);
         const auto material = synth::CoefficientMaterial::smooth(mesh, model::ReflectanceModel::Cubic);
         pipeline::SyntheticExperiment e{"exact-cubic-sphere", &mesh, &material, {}};
-        e.spec.width = e.spec.height = a.quick ? 384 : 512;
+        e.spec.width = e.spec.height = a.quick ? 512 : 768;
         e.spec.sixteenBit = true;
         e.spec.chromeSphere = false;
         e.spec.photo.analyticObject = synth::Sphere{Eigen::Vector3d::Zero(), 1.0};

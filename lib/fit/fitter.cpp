@@ -1,7 +1,5 @@
 #include "fit/fitter.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
@@ -30,28 +28,44 @@ void shiftMoments(const double* raw, double m, double s, double* out) {
     }
 }
 
+// LDLᵀ without pivoting: the normalised, ridged normal matrix is symmetric positive definite,
+// and a pivot that collapses is exactly the signal to drop a degree.
 template <int N>
 bool solveFixed(const double* U, const double (*B)[4], double m, double s, const FitOptions& o,
                 model::Coefficients& out) {
-    Eigen::Matrix<double, N, N> A;
-    for (int j = 0; j < N; ++j)
-        for (int k = 0; k < N; ++k) A(j, k) = U[j + k];
-    for (int j = 0; j < N; ++j) A(j, j) += o.ridge * U[0];
-    const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
-    if (ldlt.info() != Eigen::Success) return false;
-    const auto D = ldlt.vectorD();
-    if (!(D.minCoeff() > o.minPivot * D.maxCoeff())) return false;
+    double L[N][N] = {}, D[N];
+    for (int j = 0; j < N; ++j) {
+        double d = U[2 * j] + o.ridge * U[0];
+        for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k] * D[k];
+        D[j] = d;
+        for (int i = j + 1; i < N; ++i) {
+            double v = U[i + j];
+            for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k] * D[k];
+            L[i][j] = v / d;
+        }
+    }
+    double dMax = 0, dMin = D[0];
+    for (int j = 0; j < N; ++j) {
+        dMax = std::max(dMax, D[j]);
+        dMin = std::min(dMin, D[j]);
+    }
+    if (!(dMin > o.minPivot * dMax)) return false;
     // Back to x: c_i = Σ_{j ≥ i} a_j C(j, i) (−m)^{j−i} / s^j.
-    double negM[4] = {1, -m, m * m, -m * m * m};
-    double invS[4] = {1, 1 / s, 1 / (s * s), 1 / (s * s * s)};
+    const double negM[4] = {1, -m, m * m, -m * m * m};
+    const double invS[4] = {1, 1 / s, 1 / (s * s), 1 / (s * s * s)};
     for (int c = 0; c < 3; ++c) {
-        Eigen::Matrix<double, N, 1> b;
-        for (int j = 0; j < N; ++j) b[j] = B[c][j];
-        const Eigen::Matrix<double, N, 1> a = ldlt.solve(b);
-        if (!a.allFinite()) return false;
+        double a[N];
+        for (int i = 0; i < N; ++i) {  // L y = b
+            a[i] = B[c][i];
+            for (int k = 0; k < i; ++k) a[i] -= L[i][k] * a[k];
+        }
+        for (int i = 0; i < N; ++i) a[i] /= D[i];
+        for (int i = N - 1; i >= 0; --i)  // Lᵀ a = y / D
+            for (int k = i + 1; k < N; ++k) a[i] -= L[k][i] * a[k];
         for (int i = 0; i < 4; ++i) {
             double acc = 0;
             for (int j = i; j < N; ++j) acc += a[j] * kBinomial[j][i] * negM[j - i] * invS[j];
+            if (!std::isfinite(acc)) return false;
             out[c * 4 + i] = static_cast<float>(acc);
         }
     }
@@ -99,8 +113,13 @@ VertexFit fitVertex(const samples::VertexMoments& mo, std::uint32_t sampleCount,
 }
 
 FitResult fitVertices(const samples::Moments& moments, const FitOptions& options, const Job& job) {
-    const std::size_t n = moments.vertexCount();
     FitResult r;
+    fitVertices(moments, options, job, r);
+    return r;
+}
+
+void fitVertices(const samples::Moments& moments, const FitOptions& options, const Job& job, FitResult& r) {
+    const std::size_t n = moments.vertexCount();
     r.model = moments.model();
     r.coefficients.resize(n);
     r.state.resize(n);
@@ -115,10 +134,9 @@ FitResult fitVertices(const samples::Moments& moments, const FitOptions& options
             r.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(count, 65535));
             r.state[v] = f.degree < 0                   ? VertexState::Unobserved
                          : f.degree < options.maxDegree ? VertexState::UnderDetermined
-                                        : VertexState::Fitted;
+                                                        : VertexState::Fitted;
         }
     });
-    return r;
 }
 
 }  // namespace relume::fit

@@ -48,5 +48,8 @@ VertexFit fitVertex(const samples::VertexMoments& m, std::uint32_t sampleCount,
 
 FitResult fitVertices(const samples::Moments& moments, const FitOptions& options = {},
                       const Job& job = Job::quiet());
+// The same into `out`, reusing its storage (the refit after each photo of a session).
+void fitVertices(const samples::Moments& moments, const FitOptions& options, const Job& job,
+                 FitResult& out);
 
 }  // namespace relume::fit

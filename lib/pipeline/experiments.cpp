@@ -1,8 +1,6 @@
 #include "pipeline/experiments.h"
 
 #include <cmath>
-#include <cstdlib>
-#include <iostream>
 
 #include "io/mesh_io.h"
 #include "pipeline/rti_import.h"
@@ -67,13 +65,10 @@ Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const 
         r.maxCoefficientError = 0;
         for (std::size_t i = 0; i < fit->vertexCount(); ++i) {
             if (fit->state[i] != fit::VertexState::Fitted) continue;
-            for (int k = 0; k < model::kCoefficientsPerVertex; ++k) {
-                if (std::getenv("RELUME_DEBUG_EXACT") && std::abs(fit->coefficients[i][k] - exact->coefficients()[i][k]) > 1e-3)
-                    std::cerr << "v " << i << " k " << k << " n " << fit->sampleCount[i] << " err " << std::abs(fit->coefficients[i][k] - exact->coefficients()[i][k]) << "\n";
+            for (int k = 0; k < model::kCoefficientsPerVertex; ++k)
                 r.maxCoefficientError = std::max(
                     r.maxCoefficientError,
                     static_cast<double>(std::abs(fit->coefficients[i][k] - exact->coefficients()[i][k])));
-            }
         }
     }
     return r;

@@ -267,7 +267,7 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         if (!p || !isFitCandidate(*p)) stale.push_back(ps.photoId());
     }
     for (int id : stale) m_store.remove(id);
-    if (!stale.empty()) m_moments.reset();
+    if (!stale.empty()) m_momentsValid = false;
 
     std::vector<std::size_t> todo;
     for (std::size_t i = 0; i < m_project.photos.size(); ++i)
@@ -301,7 +301,7 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
             statusChanged = true;
         }
         m_store.add(std::move(*s));
-        m_moments.reset();
+        m_momentsValid = false;
     }
     if (statusChanged)
         if (auto st = save(); !st) log::warning("the photo status could not be saved: " + st.error().message);
@@ -316,10 +316,12 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
                                       const fit::FitOptions& options) {
     auto s = updateSamples(job);
     if (!s) return std::unexpected(s.error());
-    if (!m_moments || m_moments->model() != m_project.settings.model)
-        m_moments = samples::Moments::build(m_project.settings.model, m_mesh, m_store, job.threads());
+    if (!m_momentsValid || m_moments.model() != m_project.settings.model) {
+        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
+        m_momentsValid = true;
+    }
     job.report(0.0, "fitting");
-    fit::FitResult r = fit::fitVertices(*m_moments, options, job);
+    fit::FitResult r = fit::fitVertices(m_moments, options, job);
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
     s->unobserved = r.count(fit::VertexState::Unobserved);
@@ -335,15 +337,17 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     if (p->role != model::PhotoRole::Fit)
         return fail("photo " + std::to_string(photoId) + " is a " + model::roleName(p->role) +
                     " photo; only fit photos enter the fit");
-    if (!m_moments || m_moments->model() != m_project.settings.model)
-        m_moments = samples::Moments::build(m_project.settings.model, m_mesh, m_store, job.threads());
+    if (!m_momentsValid || m_moments.model() != m_project.settings.model) {
+        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
+        m_momentsValid = true;
+    }
     bool fromCache = false;
     auto s = samplesFor(*p, job, &fromCache);
     if (!s) return std::unexpected(s.error());
-    if (const auto* old = m_store.find(photoId)) m_moments->subtract(m_mesh, *old, job.threads());
-    m_moments->add(m_mesh, *s, job.threads());
+    if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
+    m_moments.add(m_mesh, *s, job.threads());
     m_store.add(std::move(*s));
-    return fit::fitVertices(*m_moments, {}, job);
+    return fit::fitVertices(m_moments, {}, job);
 }
 
 }  // namespace relume::pipeline

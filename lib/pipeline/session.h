@@ -95,7 +95,8 @@ private:
     io::MeshReport m_meshReport;
     std::uint64_t m_meshFingerprint = 0;
     samples::SampleStore m_store;
-    std::optional<samples::Moments> m_moments;  // valid for m_store and the current model
+    samples::Moments m_moments;   // kept between refits (its storage is reused)
+    bool m_momentsValid = false;  // m_moments matches m_store and m_moments.model()
 };
 
 bool isFitCandidate(const model::Photo& p);

@@ -1,6 +1,7 @@
 #include "samples/moments.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "base/parallel.h"
 
@@ -9,32 +10,118 @@ namespace relume::samples {
 Moments::Moments(model::ReflectanceModel model, std::size_t vertexCount)
     : m_model(model), m_moments(vertexCount), m_counts(vertexCount, 0) {}
 
+namespace {
+
+// V = 2 (N·E) N − E, the eye vector reflected about the normal: x = R·E = L·V for every light,
+// so V is computed once per vertex and camera centre and each sample costs two dot products.
+inline Eigen::Vector3f reflectedEye(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
+                                    const Eigen::Vector3f& center) {
+    const Eigen::Vector3f e = (center - p).normalized();
+    return 2.0f * n.dot(e) * n - e;
+}
+
+// The 19 sums of one vertex while its samples stream past; added to the store once. Kept in
+// 4-wide vectors (GCC vector extensions: AVX2 registers where the clone allows, pairs of SSE2
+// registers otherwise) so that a sample costs five multiply-adds, not nineteen.
+// Declared with 8-byte alignment: arrays of accumulators then need no over-aligned allocation.
+typedef double Double4 __attribute__((vector_size(32), aligned(8)));
+
+struct Accumulator {
+    Double4 sLow{}, sHigh{};   // Σ w² x^k, k = 0..3 and 4..7 (k = 7 unused)
+    Double4 t[3]{};            // Σ w y_c x^k, k = 0..3
+    std::uint32_t count = 0;
+
+    void add(float x, float nl, const Rgb16& rgb, bool cosine, double sign) {
+        const double w = cosine ? std::max(nl, 0.0f) : 1.0f;
+        const double x1 = x, x2 = x1 * x1, x3 = x2 * x1, x4 = x2 * x2;  // a shallow tree
+        const Double4 low = {1.0, x1, x2, x3};
+        const Double4 high = low * x4;
+        const double w2 = sign * w * w;
+        sLow += w2 * low;
+        sHigh += w2 * high;
+        const double ws = w * sign * (1.0 / 65535.0);
+        for (int ch = 0; ch < 3; ++ch) t[ch] += (ws * rgb[ch]) * low;
+        count += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
+    }
+    void storeTo(VertexMoments& m, std::uint32_t& c) const {
+        for (int k = 0; k < 4; ++k) m.s[k] = sLow[k];
+        for (int k = 0; k < 3; ++k) m.s[4 + k] = sHigh[k];
+        for (int ch = 0; ch < 3; ++ch)
+            for (int k = 0; k < 4; ++k) m.t[ch * 4 + k] = t[ch][k];
+        c = count;
+    }
+    void addTo(VertexMoments& m, std::uint32_t& c) const {
+        for (int k = 0; k < 4; ++k) m.s[k] += sLow[k];
+        for (int k = 0; k < 3; ++k) m.s[4 + k] += sHigh[k];
+        for (int ch = 0; ch < 3; ++ch)
+            for (int k = 0; k < 4; ++k) m.t[ch * 4 + k] += t[ch][k];
+        c += count;
+    }
+};
+
+// What the hot loop reads of each photo, flat: no indirection per sample.
+struct PhotoView {
+    const std::uint64_t* bits;
+    const std::uint32_t* rank;
+    const Rgb16* rgb;
+    Eigen::Vector3f light;
+    std::uint32_t group;  // index of its camera centre
+};
+
+struct PhotoGroups {
+    std::vector<Eigen::Vector3f> centers;  // one per group of photos sharing a camera centre
+    std::vector<PhotoView> photos;
+};
+
+// A full refit, block by block: 256 vertices' sums stay in L1 while every photo's samples for the
+// block stream past in order (a few cache lines per photo), instead of one stream per photo at
+// once. Compiled twice, for AVX2 machines and for any x86-64, picked at run time.
+constexpr std::size_t kBlock = 256;
+
+__attribute__((target_clones("avx2", "default")))
+void buildRange(const model::Mesh& mesh, const PhotoGroups& groups, bool cosine, std::size_t begin,
+                std::size_t end, VertexMoments* moments, std::uint32_t* counts) {
+    const std::size_t groupCount = groups.centers.size();
+    std::vector<Eigen::Vector3f> reflected(kBlock * groupCount);
+    std::vector<Accumulator> acc(kBlock);
+    for (std::size_t block = begin; block < end; block += kBlock) {
+        const std::size_t blockEnd = std::min(end, block + kBlock);
+        for (std::size_t v = block; v < blockEnd; ++v)
+            for (std::size_t g = 0; g < groupCount; ++g)
+                reflected[g * kBlock + (v - block)] = reflectedEye(mesh.positions[v], mesh.normals[v], groups.centers[g]);
+        std::fill(acc.begin(), acc.end(), Accumulator{});
+        for (const auto& photo : groups.photos) {
+            const Eigen::Vector3f* refl = &reflected[photo.group * kBlock];
+            // block is a multiple of 64, so words map to whole 64-vertex groups.
+            std::size_t index = photo.rank[block >> 6];
+            for (std::size_t w = block >> 6; (w << 6) < blockEnd; ++w) {
+                std::uint64_t word = photo.bits[w];
+                while (word) {
+                    const std::size_t v = (w << 6) + static_cast<std::size_t>(std::countr_zero(word));
+                    word &= word - 1;
+                    const std::size_t i = v - block;
+                    acc[i].add(photo.light.dot(refl[i]), mesh.normals[v].dot(photo.light), photo.rgb[index++],
+                               cosine, +1.0);
+                }
+            }
+        }
+        for (std::size_t v = block; v < blockEnd; ++v) acc[v - block].storeTo(moments[v], counts[v]);
+    }
+}
+
+}  // namespace
+
 void Moments::accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std::size_t begin,
                          std::size_t end, double sign) {
     const Eigen::Vector3f c = photo.cameraCenter();
     const Eigen::Vector3f l = photo.light();
     const bool cosine = m_model == model::ReflectanceModel::CosCubic;
-    const auto& rgb = photo.rgb();
-    constexpr double kScale = 1.0 / 65535.0;
+    const Rgb16* rgb = photo.rgb().data();
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
         const Eigen::Vector3f& n = mesh.normals[v];
-        const Eigen::Vector3f e = (c - mesh.positions[v]).normalized();
-        const float nl = n.dot(l);
-        const double x = reflectedDotEye(n, l, e);
-        const double w = cosine ? std::max(nl, 0.0f) : 1.0;
-        const double w2 = sign * w * w;
-        VertexMoments& m = m_moments[v];
-        double xk = 1.0;
-        for (int k = 0; k < 7; ++k, xk *= x) m.s[k] += w2 * xk;
-        const double wy[3] = {sign * w * rgb[i][0] * kScale, sign * w * rgb[i][1] * kScale,
-                              sign * w * rgb[i][2] * kScale};
-        xk = 1.0;
-        for (int k = 0; k < 4; ++k, xk *= x) {
-            m.t[k] += wy[0] * xk;
-            m.t[4 + k] += wy[1] * xk;
-            m.t[8 + k] += wy[2] * xk;
-        }
-        m_counts[v] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
+        Accumulator a;
+        a.add(l.dot(reflectedEye(mesh.positions[v], n, c)), n.dot(l), rgb[i], cosine, sign);
+        a.addTo(m_moments[v], m_counts[v]);
     });
 }
 
@@ -52,20 +139,40 @@ void Moments::subtract(const model::Mesh& mesh, const PhotoSamples& photo, int t
 
 Moments Moments::build(model::ReflectanceModel model, const model::Mesh& mesh,
                        const SampleStore& store, int threads) {
-    Moments m(model, mesh.vertexCount());
-    // 2048 vertices × 156 bytes ≈ 320 KB of moments: stays in L2 while all photos pass over it.
-    constexpr std::size_t kBlock = 2048;
+    Moments m;
+    m.rebuild(model, mesh, store, threads);
+    return m;
+}
+
+void Moments::rebuild(model::ReflectanceModel model, const model::Mesh& mesh, const SampleStore& store,
+                      int threads) {
+    m_model = model;
+    // Every entry is overwritten below: resize without clearing what is reused.
+    m_moments.resize(mesh.vertexCount());
+    m_counts.resize(mesh.vertexCount());
+    const auto& photos = store.photos();
+    const bool cosine = model == model::ReflectanceModel::CosCubic;
+    // Photos grouped by camera centre (the photos of a view share it): V once per vertex and group.
+    PhotoGroups groups;
+    std::vector<std::uint32_t> groupOf(photos.size());
+    for (std::size_t p = 0; p < photos.size(); ++p) {
+        std::uint32_t g = 0;
+        while (g < groups.centers.size() && groups.centers[g] != photos[p].cameraCenter()) ++g;
+        if (g == groups.centers.size()) groups.centers.push_back(photos[p].cameraCenter());
+        groupOf[p] = g;
+    }
+    for (std::uint32_t g = 0; g < groups.centers.size(); ++g)
+        for (std::size_t p = 0; p < photos.size(); ++p) {
+            if (groupOf[p] != g) continue;
+            groups.photos.push_back(
+                {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), g});
+        }
     parallelRanges(
-        m.m_moments.size(), threads,
-        [&](std::size_t b, std::size_t e) {
-            for (std::size_t blockBegin = b; blockBegin < e; blockBegin += kBlock) {
-                const std::size_t blockEnd = std::min(e, blockBegin + kBlock);
-                for (const auto& photo : store.photos())
-                    m.accumulate(mesh, photo, blockBegin, blockEnd, +1.0);
-            }
+        m_moments.size(), threads,
+        [&](std::size_t begin, std::size_t end) {
+            buildRange(mesh, groups, cosine, begin, end, m_moments.data(), m_counts.data());
         },
         64);
-    return m;
 }
 
 }  // namespace relume::samples

@@ -28,6 +28,10 @@ public:
     // stay in cache while all photos stream past.
     static Moments build(model::ReflectanceModel model, const model::Mesh& mesh,
                          const SampleStore& store, int threads);
+    // The same, into this object's storage (no new allocation when the size is unchanged: a
+    // refit in a running session does not pay for fresh pages).
+    void rebuild(model::ReflectanceModel model, const model::Mesh& mesh, const SampleStore& store,
+                 int threads);
 
     void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     // Inverse of add (up to rounding); used when a photo is removed or its light corrected.
