@@ -31,3 +31,6 @@ target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main rel
 target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
 add_dependencies(test_cli relume)
 gtest_discover_tests(test_cli PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
+
+add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_check.sh)
+set_tests_properties(architecture PROPERTIES LABELS unit)

@@ -1,5 +1,6 @@
 #include "cli_json.h"
 
+#include "io/project_file.h"
 #include "model/light.h"
 
 namespace relume::cli {
@@ -51,11 +52,7 @@ json projectInfoJson(const pipeline::Session& s) {
             {"mesh", meshJson(s)},
             {"views", views},
             {"photos", photos},
-            {"settings",
-             {{"model", std::string(model::modelName(p.settings.model))},
-              {"saturation", p.settings.saturation},
-              {"ambient", p.settings.ambient},
-              {"depth_map_size", p.settings.depthMapSize}}}};
+            {"settings", io::settingsToJson(p.settings)}};
 }
 
 json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, std::size_t vertices) {

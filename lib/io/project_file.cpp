@@ -108,12 +108,15 @@ json projectToJson(const model::Project& p) {
             {"mesh", {{"file", p.meshFile}, {"original", p.meshOriginalName}}},
             {"views", views},
             {"photos", photos},
-            {"settings",
-             {{"model", std::string(model::modelName(p.settings.model))},
-              {"saturation", p.settings.saturation},
-              {"ambient", p.settings.ambient},
-              {"depth_map_size", p.settings.depthMapSize}}},
+            {"settings", settingsToJson(p.settings)},
             {"next_photo_id", p.nextPhotoId}};
+}
+
+json settingsToJson(const model::Settings& s) {
+    return {{"model", std::string(model::modelName(s.model))},
+            {"saturation", s.saturation},
+            {"ambient", s.ambient},
+            {"depth_map_size", s.depthMapSize}};
 }
 
 Expected<model::Project> loadProject(const fs::path& folder) {

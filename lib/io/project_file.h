@@ -16,6 +16,8 @@ namespace relume::io {
 constexpr const char* kManifestName = "project.json";
 
 Expected<model::Project> projectFromJson(const nlohmann::json& j);
+// The "settings" object of the manifest (also what `relume info --json` shows).
+nlohmann::json settingsToJson(const model::Settings& s);
 nlohmann::json projectToJson(const model::Project& p);
 
 // Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer.

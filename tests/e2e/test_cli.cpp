@@ -31,27 +31,9 @@ json relumeJson(const std::vector<std::string>& args) {
 // One acquisition shared by the tests of this file: a sphere, 12 fit + 3 control photos.
 struct Acquisition {
     test::TempDir dir{"relume-cli"};
-    synth::AcquisitionFiles files;
-    fs::path mesh;
-    Acquisition() {
-        const auto sphere = synth::makeIcosphere(4);
-        mesh = dir / "sphere.ply";
-        EXPECT_TRUE(io::saveMeshPly(mesh, sphere));
-        const auto material = synth::CoefficientMaterial::smooth(sphere, model::ReflectanceModel::CosCubic);
-        synth::AcquisitionSpec spec;
-        spec.width = 200;
-        spec.height = 160;
-        spec.fitLights = 12;
-        spec.controlLights = 3;
-        auto f = synth::writeAcquisition(dir / "acq", sphere, material, spec);
-        EXPECT_TRUE(f);
-        files = *f;
-    }
-    std::vector<std::string> fitPhotos() const {
-        std::vector<std::string> out;
-        for (const auto& p : files.fitPhotos) out.push_back(p.string());
-        return out;
-    }
+    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 4, 200, 160, 12, 3, true);
+    fs::path mesh = files.mesh;
+    std::vector<std::string> fitPhotos() const { return files.fitPhotoArgs(); }
 };
 
 Acquisition& acquisition() {
@@ -281,6 +263,11 @@ TEST(Cli, DemoRunsOnTheBundledSampleAndOnRti) {
     // Running it again replaces its own output; a foreign folder is refused.
     EXPECT_EQ(runRelume({"demo", "--out", (a.dir / "demo").string(), "--photos", "8", "--control", "2", "--width", "120",
                       "--height", "90"}).exitCode, 0);
+    auto rti = relumeJson({"demo", "--rti", test::dataPath("realrti/item3").string(), "--out", (a.dir / "demo-rti").string(),
+                           "--json"});
+    EXPECT_EQ(rti["validation"]["photos"].size(), 9u);  // every 8th of 72 photos held out
+    EXPECT_GT(rti["validation"]["mean_psnr_srgb"].get<double>(), 21.0);
+    EXPECT_TRUE(fs::exists(rti["ply"].get<std::string>()));
     fs::create_directories(a.dir / "precious");
     test::writeText(a.dir / "precious" / "thesis.txt", "do not delete");
     expectRefused({"demo", "--out", (a.dir / "precious").string()}, a.dir / "precious", "not an earlier demo output");

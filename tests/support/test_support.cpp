@@ -6,6 +6,10 @@
 #include <unistd.h>
 
 #include <atomic>
+
+#include "io/mesh_io.h"
+#include "synth/acquisition.h"
+#include "synth/shapes.h"
 #include <fstream>
 #include <sstream>
 
@@ -73,6 +77,35 @@ CliResult runCli(const std::string& binary, const std::vector<std::string>& args
     fs::remove(outFile);
     fs::remove(errFile);
     return r;
+}
+
+std::vector<std::string> SphereAcquisition::fitPhotoArgs() const {
+    std::vector<std::string> out;
+    for (const auto& p : fitPhotos) out.push_back(p.string());
+    return out;
+}
+
+SphereAcquisition writeSphereAcquisition(const fs::path& folder, int subdivisions, int width, int height,
+                                         int fitLights, int controlLights, bool chromeSphere) {
+    const auto sphere = synth::makeIcosphere(subdivisions);
+    SphereAcquisition a;
+    a.mesh = folder / "sphere.ply";
+    EXPECT_TRUE(io::saveMeshPly(a.mesh, sphere));
+    const auto material = synth::CoefficientMaterial::smooth(sphere, model::ReflectanceModel::CosCubic);
+    synth::AcquisitionSpec spec;
+    spec.width = width;
+    spec.height = height;
+    spec.fitLights = fitLights;
+    spec.controlLights = controlLights;
+    spec.chromeSphere = chromeSphere;
+    auto files = synth::writeAcquisition(folder / "acq", sphere, material, spec);
+    EXPECT_TRUE(files) << files.error().message;
+    if (!files) return a;
+    a.camera = files->camera;
+    a.lights = files->lights;
+    a.fitPhotos = files->fitPhotos;
+    a.controlPhotos = files->controlPhotos;
+    return a;
 }
 
 TmpfsMount::TmpfsMount(const fs::path& path, const std::string& size) : m_path(path) {

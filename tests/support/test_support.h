@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace relume::synth {
+struct AcquisitionFiles;
+}
+
 namespace relume::test {
 
 // A fresh folder under the system temp folder, removed at the end of the scope.
@@ -38,6 +42,17 @@ CliResult runCli(const std::string& binary, const std::vector<std::string>& args
 
 void writeText(const std::filesystem::path& path, const std::string& text);
 std::string readText(const std::filesystem::path& path);
+
+// A synthetic acquisition of an icosphere with a smooth cos-cubic material: the mesh as
+// `folder`/sphere.ply, photos, camera.json and lights.lp in `folder`/acq.
+struct SphereAcquisition {
+    std::filesystem::path mesh;
+    std::filesystem::path camera, lights;
+    std::vector<std::filesystem::path> fitPhotos, controlPhotos;
+    std::vector<std::string> fitPhotoArgs() const;
+};
+SphereAcquisition writeSphereAcquisition(const std::filesystem::path& folder, int subdivisions, int width,
+                                         int height, int fitLights, int controlLights, bool chromeSphere);
 
 // A small tmpfs mounted at `path` (needs root); unmounted at the end of the scope.
 class TmpfsMount {

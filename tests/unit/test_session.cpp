@@ -16,27 +16,13 @@ namespace {
 // A small acquisition of a sphere on disk: mesh.ply, camera.json, lights.lp, 6 photos + 2 control.
 struct Fixture {
     test::TempDir dir{"relume-session"};
-    synth::AcquisitionFiles files;
-    fs::path mesh;
-    Fixture() {
-        const auto sphere = synth::makeIcosphere(3);
-        mesh = dir / "sphere.ply";
-        EXPECT_TRUE(io::saveMeshPly(mesh, sphere));
-        const auto material = synth::CoefficientMaterial::smooth(sphere, model::ReflectanceModel::CosCubic);
-        synth::AcquisitionSpec spec;
-        spec.width = 96;
-        spec.height = 80;
-        spec.fitLights = 6;
-        spec.controlLights = 2;
-        spec.chromeSphere = false;
-        auto f = synth::writeAcquisition(dir / "acq", sphere, material, spec);
-        EXPECT_TRUE(f) << f.error().message;
-        files = *f;
-    }
+    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 3, 96, 80, 6, 2, false);
+    fs::path mesh = files.mesh;
+    model::Camera view = *io::readCameraFile(files.camera);
     pipeline::Session project(const std::string& name = "p.relume") {
         auto s = pipeline::Session::create(dir / name, mesh);
         EXPECT_TRUE(s) << s.error().message;
-        auto v = s->addView(files.view, "front");
+        auto v = s->addView(view, "front");
         EXPECT_TRUE(v);
         return std::move(*s);
     }
@@ -69,8 +55,8 @@ TEST(Session, ViewsAreAddressedByNameOrIndex) {
     ASSERT_FALSE(missing);
     EXPECT_NE(missing.error().message.find("0 \"front\""), std::string::npos);
     const auto before = test::snapshot(s.folder());
-    EXPECT_FALSE(s.addView(f.files.view, "front"));
-    EXPECT_FALSE(s.addView(f.files.view, "12"));
+    EXPECT_FALSE(s.addView(f.view, "front"));
+    EXPECT_FALSE(s.addView(f.view, "12"));
     EXPECT_EQ(test::snapshot(s.folder()), before);
 }
 
@@ -143,7 +129,7 @@ TEST(Session, ReadOnlyAndFullFoldersFailCleanly) {
     auto s = pipeline::Session::open(f.dir / "ro" / "p.relume");
     ASSERT_TRUE(s);
     const auto before = test::snapshot(s->folder());
-    auto v = s->addView(f.files.view, "front");
+    auto v = s->addView(f.view, "front");
     ASSERT_FALSE(v);
     EXPECT_NE(v.error().message.find("project.json"), std::string::npos) << v.error().message;
     EXPECT_TRUE(s->project().views.empty());
@@ -155,7 +141,7 @@ TEST(Session, ReadOnlyAndFullFoldersFailCleanly) {
     ASSERT_TRUE(full.ok());
     auto p = pipeline::Session::create(f.dir / "full" / "p.relume", f.mesh);
     ASSERT_TRUE(p) << p.error().message;
-    ASSERT_TRUE(p->addView(f.files.view, "front"));
+    ASSERT_TRUE(p->addView(f.view, "front"));
     const auto beforeFull = test::snapshot(p->folder());
     auto added = p->addPhotos(0, f.files.fitPhotos, {std::nullopt, f.files.lights}, model::PhotoRole::Fit);
     ASSERT_FALSE(added) << "six photos should not fit where two do";
