@@ -54,9 +54,23 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
     const auto model = s->project().settings.model;
     if (summary.photosUsed == 0)
         return fail("no fit photo with a light in " + a.project + "; add photos with `relume add-photo --light/--lp`");
+    std::vector<pipeline::ViewCoverage> coverage;
+    for (std::size_t v = 0; v < s->project().views.size(); ++v)
+        coverage.push_back(s->coverage(static_cast<int>(v), *fit, makeJob(g)));
     if (a.json) {
         json j = fitSummaryJson(summary, model, s->mesh().vertexCount());
         j["seconds"] = seconds;
+        json views = json::array();
+        for (const auto& c : coverage)
+            views.push_back({{"view", c.view},
+                             {"visible", c.visible},
+                             {"fitted", c.fitted},
+                             {"under_determined", c.underDetermined},
+                             {"unobserved", c.unobserved},
+                             {"median_gap_deg", c.medianGapDeg},
+                             {"p90_gap_deg", c.p90GapDeg},
+                             {"max_gap_deg", c.maxGapDeg}});
+        j["coverage"] = views;
         printJson(j);
     } else {
         std::cout << "fitted " << model::modelName(model) << " from " << summary.photosUsed << " photos ("
@@ -65,6 +79,11 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
                   << std::fixed << std::setprecision(2) << seconds << " s\n"
                   << "vertices: " << summary.fitted << " fitted, " << summary.underDetermined
                   << " under-determined, " << summary.unobserved << " unobserved\n";
+        for (const auto& c : coverage)
+            std::cout << "view " << c.view << ": " << c.visible << " visible vertices, " << c.fitted << " fitted, "
+                      << c.underDetermined << " under-determined, " << c.unobserved << " unobserved; largest angular gap "
+                      << std::setprecision(1) << c.medianGapDeg << "° median, " << c.p90GapDeg << "° at the 90th percentile\n"
+                      << std::setprecision(2);
     }
     return {};
 }

@@ -1,6 +1,7 @@
 #include "pipeline/session.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <sstream>
 
@@ -11,6 +12,8 @@
 #include "io/lp_file.h"
 #include "io/project_file.h"
 #include "model/light.h"
+#include "fit/coverage.h"
+#include "raster/views.h"
 #include "samples/sample_cache.h"
 
 namespace relume::pipeline {
@@ -19,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when the projection changes what it keeps, so that old caches are rebuilt.
-constexpr std::uint64_t kProjectionVersion = 1;
+constexpr std::uint64_t kProjectionVersion = 2;
 
 std::uint64_t meshFingerprint(const model::Mesh& m) {
     std::uint64_t h = samples::fingerprint(m.positions.data(), m.positions.size() * sizeof(model::Vec3f));
@@ -348,6 +351,33 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     m_moments.add(m_mesh, *s, job.threads());
     m_store.add(std::move(*s));
     return fit::fitVertices(m_moments, {}, job);
+}
+
+ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& job) const {
+    const model::Camera& camera = m_project.views.at(view).camera;
+    ViewCoverage c;
+    c.view = m_project.views[view].name;
+    const auto gaps = fit::computeCoverage(m_mesh, m_store, camera.center(), {}, job);
+    const raster::CameraDepthMap depth(m_mesh, camera, m_project.settings.depthMapSize, job.threads());
+    std::vector<float> visibleGaps;
+    for (std::size_t v = 0; v < m_mesh.vertexCount(); ++v) {
+        if (std::isnan(gaps[v].gap) || !depth.visible(m_mesh.positions[v], m_mesh.normals[v])) continue;
+        const auto pix = camera.project(m_mesh.positions[v].cast<double>());
+        if (!pix || pix->x() < 0 || pix->y() < 0 || pix->x() > camera.width - 1 || pix->y() > camera.height - 1) continue;
+        ++c.visible;
+        c.fitted += fit.state[v] == fit::VertexState::Fitted;
+        c.underDetermined += fit.state[v] == fit::VertexState::UnderDetermined;
+        c.unobserved += fit.state[v] == fit::VertexState::Unobserved;
+        visibleGaps.push_back(gaps[v].gap);
+    }
+    if (!visibleGaps.empty()) {
+        std::sort(visibleGaps.begin(), visibleGaps.end());
+        const double toDeg = 180.0 / 3.14159265358979323846;
+        c.medianGapDeg = visibleGaps[visibleGaps.size() / 2] * toDeg;
+        c.p90GapDeg = visibleGaps[visibleGaps.size() * 9 / 10] * toDeg;
+        c.maxGapDeg = visibleGaps.back() * toDeg;
+    }
+    return c;
 }
 
 }  // namespace relume::pipeline

@@ -44,6 +44,14 @@ struct FitSummary {
     std::size_t sampleStoreBytes = 0;
 };
 
+// How well a view's visible vertices are covered (METHOD.md "Coverage"): visible = facing the
+// view's camera and not hidden in its depth map. Gaps in degrees.
+struct ViewCoverage {
+    std::string view;
+    std::size_t visible = 0, fitted = 0, underDetermined = 0, unobserved = 0;
+    double medianGapDeg = 0, p90GapDeg = 0, maxGapDeg = 0;
+};
+
 class Session {
 public:
     // Creates the project folder (must not exist or be empty) with a copy of the mesh.
@@ -77,6 +85,9 @@ public:
                                  const fit::FitOptions& options = {});
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
+
+    // Coverage of one view by all samples so far (every view's photos count).
+    ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet()) const;
 
     std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
     samples::ProjectionOptions projectionOptions() const;

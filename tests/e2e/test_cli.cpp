@@ -92,6 +92,14 @@ TEST(Cli, FullSessionWithJson) {
     EXPECT_EQ(fit["photos_projected"], 12);
     EXPECT_GT(fit["fitted"].get<int>(), 800);
     EXPECT_EQ(fit["vertices"], 2562);
+    ASSERT_EQ(fit["coverage"].size(), 1u);
+    const auto& cov = fit["coverage"][0];
+    EXPECT_EQ(cov["view"], "front");
+    EXPECT_GT(cov["visible"].get<int>(), 800);
+    EXPECT_EQ(cov["visible"].get<int>(),
+              cov["fitted"].get<int>() + cov["under_determined"].get<int>() + cov["unobserved"].get<int>());
+    EXPECT_GT(cov["median_gap_deg"].get<double>(), 0.0);
+    EXPECT_LE(cov["median_gap_deg"].get<double>(), cov["p90_gap_deg"].get<double>());
     auto again = relumeJson({"fit", p, "--json"});
     EXPECT_EQ(again["photos_from_cache"], 12);  // derived data reused
     EXPECT_EQ(again["fitted"], fit["fitted"]);
