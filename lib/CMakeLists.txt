@@ -5,6 +5,7 @@ relume_module(base
 
 relume_module(model
   SOURCES model/camera.cpp model/light.cpp model/mesh.cpp model/project.cpp model/reflectance.cpp
+          model/sphere_outline.cpp
   DEPS relume::base Eigen3::Eigen)
 
 relume_module(io
@@ -21,6 +22,11 @@ relume_module(raster
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
   DEPS relume::raster relume::io opencv_core)
+
+relume_module(calib
+  SOURCES calib/sphere_outline.cpp calib/highlight.cpp calib/sphere_light.cpp
+  DEPS relume::model opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
 
 relume_module(fit
   SOURCES fit/fitter.cpp fit/coverage.cpp
@@ -41,6 +47,6 @@ relume_module(synth
   DEPS relume::raster relume::io relume::model opencv_core)
 
 relume_module(pipeline
-  SOURCES pipeline/session.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
-          pipeline/model_export.cpp pipeline/experiments.cpp
-  DEPS relume::render relume::fit relume::samples relume::relief relume::synth relume::io)
+  SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
+          pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
+  DEPS relume::render relume::fit relume::samples relume::calib relume::relief relume::synth relume::io)

@@ -16,11 +16,12 @@ declare -A allowed=(
     [io]="base model"
     [raster]="base model"
     [relief]="base model"
+    [calib]="base model"
     [samples]="base model io raster"
     [fit]="base model io raster samples"
     [render]="base model io raster samples fit"
     [synth]="base model io raster samples"
-    [pipeline]="base model io raster samples fit render relief synth"
+    [pipeline]="base model io raster samples fit render relief synth calib"
 )
 for module in "${!allowed[@]}"; do
     for used in $(grep -rhoE '#include "[a-z_]+/' "$root/lib/$module" | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do

@@ -8,6 +8,9 @@
 #include <iomanip>
 #include <random>
 
+#include "calib/highlight.h"
+#include "calib/sphere_light.h"
+#include "calib/sphere_outline.h"
 #include "cli_common.h"
 #include "fit/fitter.h"
 #include "io/mesh_io.h"
@@ -16,6 +19,8 @@
 #include "samples/moments.h"
 #include "samples/projection.h"
 #include "synth/acquisition.h"
+#include "synth/materials.h"
+#include "synth/photo_renderer.h"
 #include "synth/shapes.h"
 
 namespace relume::cli {
@@ -127,6 +132,31 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(3);
+    // Chrome sphere: the outline on a whole photo, then highlight + direction per photo.
+    const model::Camera sphereCamera =
+        synth::lookAtCamera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, pw, ph, 40);
+    synth::SyntheticPhotoOptions sphereOptions;
+    sphereOptions.sphere = synth::Sphere{{0.8, -0.5, 10}, 0.25};  // about 6 % of the width, off-axis
+    sphereOptions.sphereSamples = 2;
+    const synth::CoefficientMaterial nothingMaterial(model::ReflectanceModel::Cubic, {});
+    const cv::Mat spherePhoto = synth::renderSyntheticPhoto(model::Mesh{}, nothingMaterial, sphereCamera,
+                                                            Eigen::Vector3d(0.2, 0.3, -0.93).normalized(), sphereOptions);
+    const auto outlines = calib::detectSpheres(spherePhoto);
+    benchmark::RegisterBenchmark(("sphere_outline/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
+                                 [&](benchmark::State& st) {
+                                     for (auto _ : st) benchmark::DoNotOptimize(calib::detectSpheres(spherePhoto));
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(3);
+    if (outlines)
+        benchmark::RegisterBenchmark(("highlight_and_direction/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
+                                     [&](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             const auto h = calib::detectHighlight(spherePhoto, outlines->front());
+                                             benchmark::DoNotOptimize(
+                                                 calib::lightFromHighlight(h.pixel, outlines->front(), sphereCamera));
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(20);
     RecordingReporter reporter(!a.json);
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::ClearRegisteredBenchmarks();

@@ -151,13 +151,6 @@ Expected<LinearImage> loadLinearImage(const fs::path& path) {
     return out;
 }
 
-Expected<cv::Size> imageSize(const fs::path& path) {
-    // OpenCV has no header-only query; decoding is the honest check that the file is good.
-    auto img = loadLinearImage(path);
-    if (!img) return std::unexpected(img.error());
-    return img->rgb.size();
-}
-
 Status writeSrgbPng(const fs::path& path, const cv::Mat& linear) {
     CV_Assert(linear.depth() == CV_32F && (linear.channels() == 3 || linear.channels() == 4));
     const int ch = linear.channels();

@@ -17,9 +17,6 @@ struct LinearImage {
 
 Expected<LinearImage> loadLinearImage(const std::filesystem::path& path);
 
-// Reads only the header, to check sizes cheaply; fails like loadLinearImage on a bad file.
-Expected<cv::Size> imageSize(const std::filesystem::path& path);
-
 bool isSupportedImageExtension(const std::filesystem::path& path);
 
 // Writes linear RGB or RGBA float (alpha as is) as an 8-bit sRGB PNG, atomically.

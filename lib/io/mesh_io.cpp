@@ -11,8 +11,6 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "io/ply_export.h"
-
 namespace relume::io {
 namespace fs = std::filesystem;
 using OMesh = OpenMesh::TriMesh_ArrayKernelT<>;
@@ -127,8 +125,6 @@ Expected<LoadedMesh> loadMesh(const fs::path& path) {
     if (!out.report.normalsFromFile) model::computeAreaWeightedNormals(mesh);
     return out;
 }
-
-Status saveMeshPly(const fs::path& path, const model::Mesh& mesh) { return writeMeshPly(path, mesh); }
 
 std::optional<std::size_t> declaredVertexCount(const fs::path& path) {
     std::string ext = path.extension().string();

@@ -29,9 +29,6 @@ struct LoadedMesh {
 // non-finite coordinates.
 Expected<LoadedMesh> loadMesh(const std::filesystem::path& path);
 
-// Writes positions, normals and faces as binary PLY, atomically (io/ply_export.h).
-Status saveMeshPly(const std::filesystem::path& path, const model::Mesh& mesh);
-
 // The vertex count the file declares (PLY, OFF) or lists (OBJ); nullopt for STL or when unknown.
 std::optional<std::size_t> declaredVertexCount(const std::filesystem::path& path);
 

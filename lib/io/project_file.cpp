@@ -8,7 +8,34 @@ namespace relume::io {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
+json sphereToJson(const model::SphereOutline& o) {
+    json j = {{"center", {o.center.x(), o.center.y()}}, {"radius", o.radius},
+              {"rim_residual", o.rimResidual}, {"rim_points", o.rimPoints}, {"ellipse", nullptr}};
+    if (o.isEllipse) j["ellipse"] = {{"a", o.a}, {"b", o.b}, {"angle", o.angle}};
+    return j;
+}
+
 namespace {
+
+Expected<model::SphereOutline> sphereFromJson(const json& j) {
+    try {
+        auto o = model::SphereOutline::circle({j.at("center").at(0).get<double>(), j.at("center").at(1).get<double>()},
+                                              j.at("radius").get<double>());
+        o.rimResidual = j.value("rim_residual", 0.0);
+        o.rimPoints = j.value("rim_points", 0);
+        if (j.contains("ellipse") && !j["ellipse"].is_null()) {
+            o.isEllipse = true;
+            o.a = j["ellipse"].at("a").get<double>();
+            o.b = j["ellipse"].at("b").get<double>();
+            o.angle = j["ellipse"].at("angle").get<double>();
+        }
+        if (!(o.radius > 0) || !(o.a > 0) || !(o.b > 0) || !o.center.allFinite())
+            return fail("a sphere outline needs a finite centre and positive radii");
+        return o;
+    } catch (const json::exception& e) {
+        return fail(std::string("a sphere outline is malformed: ") + e.what());
+    }
+}
 
 Expected<model::Photo> photoFromJson(const json& j, std::size_t viewCount) {
     model::Photo p;
@@ -24,6 +51,13 @@ Expected<model::Photo> photoFromJson(const json& j, std::size_t viewCount) {
             if (!dir) return fail("photo " + std::to_string(p.id) + ": " + dir.error().message);
             p.light = *dir;
         }
+        auto source = model::parseLightSource(j.value("light_source", p.light ? "manual" : "none"));
+        auto lightStatus = model::parseLightStatus(j.value("light_status", "ok"));
+        if (!source || !lightStatus) return fail("photo " + std::to_string(p.id) + ": unknown light source or status");
+        p.lightSource = *source;
+        p.lightStatus = *lightStatus;
+        p.lightConfidence = j.value("light_confidence", 1.0);
+        p.lightMessage = j.value("light_message", "");
         auto role = model::parseRole(j.value("role", "fit"));
         auto status = model::parseStatus(j.value("status", "new"));
         if (!role) return fail("photo " + std::to_string(p.id) + ": unknown role");
@@ -64,6 +98,11 @@ Expected<model::Project> projectFromJson(const json& j) {
             auto cam = cameraFromJson(v.at("camera"));
             if (!cam) return fail("view \"" + view.name + "\": " + cam.error().message);
             view.camera = *cam;
+            for (const auto& sj : v.value("spheres", json::array())) {
+                auto sphere = sphereFromJson(sj);
+                if (!sphere) return fail("view \"" + view.name + "\": " + sphere.error().message);
+                view.spheres.push_back(*sphere);
+            }
             p.views.push_back(view);
         }
         for (const auto& ph : j.at("photos")) {
@@ -88,7 +127,11 @@ Expected<model::Project> projectFromJson(const json& j) {
 
 json projectToJson(const model::Project& p) {
     json views = json::array();
-    for (const auto& v : p.views) views.push_back({{"name", v.name}, {"camera", cameraToJson(v.camera)}});
+    for (const auto& v : p.views) {
+        json spheres = json::array();
+        for (const auto& o : v.spheres) spheres.push_back(sphereToJson(o));
+        views.push_back({{"name", v.name}, {"camera", cameraToJson(v.camera)}, {"spheres", spheres}});
+    }
     json photos = json::array();
     for (const auto& ph : p.photos) {
         json light = nullptr;
@@ -98,6 +141,10 @@ json projectToJson(const model::Project& p) {
                           {"original", ph.originalName},
                           {"view", ph.view},
                           {"light", light},
+                          {"light_source", model::lightSourceName(ph.lightSource)},
+                          {"light_status", model::lightStatusName(ph.lightStatus)},
+                          {"light_confidence", ph.lightConfidence},
+                          {"light_message", ph.lightMessage},
                           {"role", model::roleName(ph.role)},
                           {"status", model::statusName(ph.status)},
                           {"message", ph.message}});

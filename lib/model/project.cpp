@@ -40,4 +40,35 @@ std::optional<PhotoStatus> parseStatus(std::string_view s) {
     return std::nullopt;
 }
 
+const char* lightSourceName(LightSource s) {
+    switch (s) {
+        case LightSource::None: return "none";
+        case LightSource::Manual: return "manual";
+        case LightSource::LpFile: return "lp";
+        case LightSource::Sphere: return "sphere";
+    }
+    return "none";
+}
+
+const char* lightStatusName(LightStatus s) {
+    switch (s) {
+        case LightStatus::Ok: return "ok";
+        case LightStatus::Doubtful: return "doubtful";
+        case LightStatus::Failed: return "failed";
+    }
+    return "failed";
+}
+
+std::optional<LightSource> parseLightSource(std::string_view s) {
+    for (auto v : {LightSource::None, LightSource::Manual, LightSource::LpFile, LightSource::Sphere})
+        if (s == lightSourceName(v)) return v;
+    return std::nullopt;
+}
+
+std::optional<LightStatus> parseLightStatus(std::string_view s) {
+    for (auto v : {LightStatus::Ok, LightStatus::Doubtful, LightStatus::Failed})
+        if (s == lightStatusName(v)) return v;
+    return std::nullopt;
+}
+
 }  // namespace relume::model

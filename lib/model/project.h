@@ -8,16 +8,22 @@
 
 #include "model/camera.h"
 #include "model/reflectance.h"
+#include "model/sphere_outline.h"
 
 namespace relume::model {
 
 enum class PhotoRole { Fit, Control, Skipped };
 // new: registered, not projected yet; projected: samples in the cache; failed: see message.
 enum class PhotoStatus { New, Projected, Failed };
+// Where a photo's light came from, and how sure it is. Only lights with status ok enter the fit:
+// a doubtful sphere detection waits for the user (set the light by hand or re-detect).
+enum class LightSource { None, Manual, LpFile, Sphere };
+enum class LightStatus { Ok, Doubtful, Failed };
 
 struct View {
     std::string name;
     Camera camera;
+    std::vector<SphereOutline> spheres;  // chrome spheres in the frame; masked out of projections
 };
 
 struct Photo {
@@ -26,6 +32,10 @@ struct Photo {
     std::string originalName;  // base name as given by the user (matches .lp entries)
     int view = 0;              // index into Project::views
     std::optional<Eigen::Vector3d> light;  // world frame, unit; absent until known
+    LightSource lightSource = LightSource::None;
+    LightStatus lightStatus = LightStatus::Ok;
+    double lightConfidence = 1.0;  // 0..1 for sphere detections; 1 for given lights
+    std::string lightMessage;      // why a detection failed or is doubtful
     PhotoRole role = PhotoRole::Fit;
     PhotoStatus status = PhotoStatus::New;
     std::string message;       // why it failed, or a calibration note
@@ -56,5 +66,11 @@ const char* roleName(PhotoRole r);    // "fit" | "control" | "skipped"
 const char* statusName(PhotoStatus s);  // "new" | "projected" | "failed"
 std::optional<PhotoRole> parseRole(std::string_view s);
 std::optional<PhotoStatus> parseStatus(std::string_view s);
+const char* lightSourceName(LightSource s);  // "none" | "manual" | "lp" | "sphere"
+const char* lightStatusName(LightStatus s);  // "ok" | "doubtful" | "failed"
+std::optional<LightSource> parseLightSource(std::string_view s);
+std::optional<LightStatus> parseLightStatus(std::string_view s);
+// A light that may enter the fit: known, and not a doubtful or failed detection.
+inline bool hasUsableLight(const Photo& p) { return p.light && p.lightStatus == LightStatus::Ok; }
 
 }  // namespace relume::model

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "io/mesh_io.h"
+#include "io/ply_export.h"
 #include "pipeline/rti_import.h"
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
@@ -43,7 +44,7 @@ Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const 
     if (!files) return std::unexpected(files.error());
     // The project takes its mesh from a file, as a user's would.
     const fs::path meshFile = folder / "mesh.ply";
-    if (auto st = io::saveMeshPly(meshFile, *e.mesh); !st) return std::unexpected(st.error());
+    if (auto st = io::writeMeshPly(meshFile, *e.mesh); !st) return std::unexpected(st.error());
     model::Settings settings;
     settings.model = model;
     auto s = Session::create(folder / (e.name + ".relume"), meshFile, settings);

@@ -8,6 +8,7 @@
 #include "io/image_io.h"
 #include "io/lp_file.h"
 #include "io/mesh_io.h"
+#include "io/ply_export.h"
 #include "relief/normal_integration.h"
 #include "relief/photometric_stereo.h"
 #include "relief/relief_mesh.h"
@@ -110,7 +111,7 @@ Expected<RtiImportResult> importRti(const fs::path& projectFolder, const fs::pat
         tempFolder = fs::temp_directory_path(ec) / ("relume-relief-" + std::to_string(::getpid()));
         fs::create_directories(tempFolder, ec);
         meshFile = tempFolder / "relief.ply";
-        if (auto st = io::saveMeshPly(meshFile, r.mesh); !st) return std::unexpected(st.error());
+        if (auto st = io::writeMeshPly(meshFile, r.mesh); !st) return std::unexpected(st.error());
         relief = true;
         notes.push_back("built a relief mesh from photometric stereo: " + std::to_string(r.mesh.vertexCount()) +
                         " vertices");

@@ -10,6 +10,8 @@
 #include "io/camera_json.h"
 #include "io/image_io.h"
 #include "io/lp_file.h"
+#include "calib/sphere_outline.h"
+#include "pipeline/light_detection.h"
 #include "io/project_file.h"
 #include "model/light.h"
 #include "fit/coverage.h"
@@ -37,7 +39,7 @@ bool isNumber(const std::string& s) {
 }  // namespace
 
 bool isFitCandidate(const model::Photo& p) {
-    return p.role == model::PhotoRole::Fit && p.light && p.status != model::PhotoStatus::Failed;
+    return p.role == model::PhotoRole::Fit && model::hasUsableLight(p) && p.status != model::PhotoStatus::Failed;
 }
 
 Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFile,
@@ -137,8 +139,8 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         if (!d) return fail("--light: " + d.error().message);
         fixedWorld = model::lpToWorld(*d, camera);
     }
-    if (!lights.fixed && !lights.lpFile)
-        result.notes.push_back("no light given: the photos wait for a light before they are fitted");
+    const bool fromSphere = !lights.fixed && !lights.lpFile;
+    std::vector<model::SphereOutline> spheres = m_project.views[view].spheres;
 
     // Check everything before copying anything.
     std::vector<model::Photo> added;
@@ -146,11 +148,12 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
     for (std::size_t i = 0; i < files.size(); ++i) {
         job.checkCancelled();
         const fs::path& f = files[i];
-        auto size = io::imageSize(f);
-        if (!size) return std::unexpected(size.error());
-        if (size->width != camera.width || size->height != camera.height)
-            return fail(f.string() + ": the photo is " + std::to_string(size->width) + "×" +
-                        std::to_string(size->height) + " but view \"" + m_project.views[view].name +
+        auto image = io::loadLinearImage(f);  // decoded once: checked here, and the sphere read from it
+        if (!image) return std::unexpected(image.error());
+        const cv::Size size = image->rgb.size();
+        if (size.width != camera.width || size.height != camera.height)
+            return fail(f.string() + ": the photo is " + std::to_string(size.width) + "×" +
+                        std::to_string(size.height) + " but view \"" + m_project.views[view].name +
                         "\" has a " + std::to_string(camera.width) + "×" + std::to_string(camera.height) +
                         " camera; add it to a view with a matching camera");
         model::Photo p;
@@ -161,13 +164,31 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         p.file = "photos/" + std::string(prefix) + p.originalName;
         p.view = view;
         p.role = role;
-        if (fixedWorld) p.light = fixedWorld;
+        if (fixedWorld) {
+            p.light = fixedWorld;
+            p.lightSource = model::LightSource::Manual;
+        }
         if (lp) {
             const io::LpEntry* e = lp->find(p.originalName);
             if (!e)
                 return fail(f.string() + ": not listed in " + lights.lpFile->string() +
                             " (each photo needs a line `" + p.originalName + " x y z`)");
             p.light = model::lpToWorld(e->light, camera);
+            p.lightSource = model::LightSource::LpFile;
+        }
+        if (fromSphere) {
+            if (spheres.empty()) {
+                // The view's first photo: find its spheres, which then stay fixed for the view.
+                auto found = calib::detectSpheres(image->rgb);
+                if (found) {
+                    spheres = mirrorBallsAmong(*found, image->rgb);
+                    if (spheres.empty()) found = fail("no chrome sphere found (only round objects that light up broadly)");
+                }
+                if (!found && i == 0)
+                    result.notes.push_back("no light given and " + found.error().message +
+                                           ": the photos wait for a light (relume sphere / lights, or --light/--lp)");
+            }
+            if (!spheres.empty()) applyDetection(p, detectLight(image->rgb, spheres, camera));
         }
         added.push_back(p);
         job.report(0.8 * (i + 1) / files.size(), "checking photos");
@@ -193,6 +214,7 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         copied.push_back(target);
     }
     const model::Project before = m_project;
+    m_project.views[view].spheres = spheres;
     for (auto& p : added) {
         m_project.photos.push_back(p);
         result.ids.push_back(p.id);
@@ -218,10 +240,16 @@ Status Session::setModel(model::ReflectanceModel m) {
     return {};
 }
 
-samples::ProjectionOptions Session::projectionOptions() const {
+samples::ProjectionOptions Session::projectionOptions(int view) const {
     samples::ProjectionOptions o;
     o.saturation = m_project.settings.saturation;
     o.depthMapSize = m_project.settings.depthMapSize;
+    const auto& v = m_project.views.at(view);
+    if (!v.spheres.empty()) {
+        o.mask = cv::Mat(v.camera.height, v.camera.width, CV_8U, cv::Scalar(0));
+        // The sphere and a margin for its blurred rim and reflections of the object in it.
+        for (const auto& sphere : v.spheres) calib::drawOutlineMask(o.mask, sphere, 3.0 + 0.05 * sphere.radius);
+    }
     return o;
 }
 
@@ -232,6 +260,7 @@ std::uint64_t Session::cacheKey(const model::Photo& p) const {
         << io::cameraToJson(m_project.views[p.view].camera).dump() << '|' << p.light->x() << ','
         << p.light->y() << ',' << p.light->z() << '|' << m_project.settings.saturation << '|'
         << m_project.settings.depthMapSize;
+    for (const auto& sphere : m_project.views[p.view].spheres) key << '|' << io::sphereToJson(sphere).dump();
     std::error_code ec;
     key << '|' << fs::file_size(photoPath(p), ec);
     const std::string s = key.str();
@@ -253,7 +282,7 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
     auto image = io::loadLinearImage(photoPath(p));
     if (!image) return std::unexpected(image.error());
     auto projected = samples::projectPhoto(m_mesh, m_project.views[p.view].camera, *p.light, image->rgb,
-                                           p.id, projectionOptions(), job);
+                                           p.id, projectionOptions(p.view), job);
     if (!projected) return fail(photoPath(p).string() + ": " + projected.error().message);
     if (auto st = samples::writeSampleCache(cachePath(p), *projected, key); !st)
         log::warning("the sample cache could not be written (" + st.error().message +

@@ -37,6 +37,22 @@ struct AddPhotosResult {
     std::vector<std::string> notes;  // .lp quirks and the like
 };
 
+// One photo's light from the chrome sphere(s) of its view.
+struct LightDetection {
+    int photo = 0;
+    std::string file;
+    model::LightStatus status = model::LightStatus::Failed;
+    double confidence = 0;
+    std::string message;
+    std::optional<Eigen::Vector3d> light;  // world frame; set for ok and doubtful detections
+    double disagreementDeg = 0;            // between spheres, when there are several
+};
+
+struct LpImport {
+    std::size_t matched = 0;
+    std::vector<std::string> notes;
+};
+
 struct FitSummary {
     std::size_t photosUsed = 0, photosProjected = 0, photosFromCache = 0, photosFailed = 0;
     std::size_t samples = 0;
@@ -76,6 +92,20 @@ public:
                                         const Job& job = Job::quiet());
     Status setModel(model::ReflectanceModel m);
 
+    // Chrome spheres. findSpheres detects the outlines on a photo of the view (the given one, or
+    // its first) and stores them; setSpheres stores outlines the user gives.
+    Expected<std::vector<model::SphereOutline>> findSpheres(int view, std::optional<int> photoId = std::nullopt);
+    Status setSpheres(int view, std::vector<model::SphereOutline> spheres);
+    // Lights from the spheres for the view's photos whose light did not come from the user (or
+    // every photo of the view with `all`); doubtful and failed photos are flagged, never used.
+    Expected<std::vector<LightDetection>> detectLights(int view, bool all = false, const Job& job = Job::quiet());
+    // A light set by hand, lp frame of the photo's view.
+    Status setLight(int photoId, const Eigen::Vector3d& lightLp);
+    // The view's lights as an .lp file (photos with a usable light), and the other way round:
+    // photos of the view take the light of the .lp entry with their file name.
+    Status exportLp(int view, const std::filesystem::path& path) const;
+    Expected<LpImport> importLp(int view, const std::filesystem::path& path);
+
     // Brings the sample store up to date for every fit photo with a light: loads valid cache
     // entries, projects the others (and caches them). Photos that cannot be read are marked
     // failed in the manifest, with the reason.
@@ -90,7 +120,8 @@ public:
     ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet()) const;
 
     std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
-    samples::ProjectionOptions projectionOptions() const;
+    // Projection settings for a photo of `view`, with its spheres masked out.
+    samples::ProjectionOptions projectionOptions(int view) const;
 
 private:
     Session() = default;

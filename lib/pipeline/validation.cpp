@@ -11,7 +11,7 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
     const auto& project = session.project();
     std::vector<const model::Photo*> controls;
     for (const auto& p : project.photos)
-        if (p.role == model::PhotoRole::Control && p.light) controls.push_back(&p);
+        if (p.role == model::PhotoRole::Control && model::hasUsableLight(p)) controls.push_back(&p);
     if (controls.empty())
         return fail("the project has no control photo with a light; add some with `relume add-photo --control`");
     if (!errorMapFolder.empty()) {

@@ -26,6 +26,44 @@ Eigen::Vector3d pixelRay(const model::Camera& cam, double u, double v) {
     return (cam.R.transpose() * Eigen::Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0)).normalized();
 }
 
+// True when some part of the pixel may see the sphere (its centre ray passes within the sphere's
+// radius plus a pixel and a half).
+bool nearSphere(const model::Camera& camera, const Sphere& sphere, int x, int y) {
+    const Eigen::Vector3d dir = pixelRay(camera, x, y);
+    const Eigen::Vector3d oc = sphere.center - camera.center();
+    const double along = oc.dot(dir);
+    if (along <= 0) return false;
+    const double footprint = along / camera.fx;
+    return (oc - along * dir).norm() <= sphere.radius + 1.5 * footprint;
+}
+
+// A mirror ball reflecting a small disc light (full radiance inside, a soft edge) in a dim room,
+// averaged over sub-pixel rays so that its rim and highlight are anti-aliased as in a real photo.
+cv::Vec3f sphereRadiance(const model::Camera& camera, const Sphere& sphere, const Eigen::Vector3d& light, int x,
+                         int y, const SyntheticPhotoOptions& o, double cosHighlight, const cv::Vec3f& behind) {
+    const int n = std::max(1, o.sphereSamples);
+    const Eigen::Vector3d center = camera.center();
+    double sum = 0;
+    int onSphere = 0;
+    for (int sy = 0; sy < n; ++sy)
+        for (int sx = 0; sx < n; ++sx) {
+            const double u = x - 0.5 + (sx + 0.5) / n, v = y - 0.5 + (sy + 0.5) / n;
+            const Eigen::Vector3d dir = pixelRay(camera, u, v);
+            const auto t = intersectSphere(center, dir, sphere);
+            if (!t) continue;
+            ++onSphere;
+            const Eigen::Vector3d p = center + *t * dir;
+            const Eigen::Vector3d nrm = (p - sphere.center).normalized();
+            const Eigen::Vector3d r = dir - 2 * dir.dot(nrm) * nrm;
+            const double c = r.dot(light);
+            const double edge = std::clamp((c - cosHighlight) / (1 - cosHighlight) * 4.0 + 0.5, 0.0, 1.0);
+            sum += o.environment * (0.6 + 0.4 * r.y()) + edge * o.highlightRadiance;
+        }
+    const float coverage = static_cast<float>(onSphere) / (n * n);
+    const float value = onSphere ? static_cast<float>(sum / onSphere) : 0.0f;
+    return behind * (1.0f - coverage) + cv::Vec3f(value, value, value) * coverage;
+}
+
 }  // namespace
 
 cv::Mat renderSyntheticPhoto(const model::Mesh& mesh, const Material& material,
@@ -40,52 +78,42 @@ cv::Mat renderSyntheticPhoto(const model::Mesh& mesh, const Material& material,
     const double cosHighlight = std::cos(options.lightAngularRadiusDeg * std::numbers::pi / 180.0);
     cv::Mat out(camera.height, camera.width, CV_32FC3, cv::Scalar(0, 0, 0));
 
-    parallelRanges(static_cast<std::size_t>(camera.height), threads, [&](std::size_t y0, std::size_t y1) {
-        for (int y = static_cast<int>(y0); y < static_cast<int>(y1); ++y) {
+    // The object's radiance at a pixel: the analytic sphere standing in for the mesh, or the mesh.
+    auto objectRadiance = [&](int x, int y) -> cv::Vec3f {
+        if (options.analyticObject) {
+            const Eigen::Vector3d dir = pixelRay(camera, x, y);
+            const auto t = intersectSphere(center, dir, *options.analyticObject);
+            if (!t) return {0, 0, 0};
+            const Eigen::Vector3f p = (center + *t * dir).cast<float>();
+            const Eigen::Vector3f n = (p - options.analyticObject->center.cast<float>()).normalized();
+            const Eigen::Vector3f e = (center.cast<float>() - p).normalized();
+            Eigen::Vector3f c = material.shade({p, n, l, e, nullptr, Eigen::Vector3f::Zero()});
+            c.array() += static_cast<float>(options.ambient);
+            return {c.x(), c.y(), c.z()};
+        }
+        const auto hit = caster.hit(x, y);
+        if (!hit) return {0, 0, 0};
+        const auto& tri = mesh.triangles[hit->triangle];
+        Eigen::Vector3f n = hit->bary[0] * mesh.normals[tri[0]] + hit->bary[1] * mesh.normals[tri[1]] +
+                            hit->bary[2] * mesh.normals[tri[2]];
+        n.normalize();
+        const Eigen::Vector3f e = (center.cast<float>() - hit->point).normalized();
+        Eigen::Vector3f c = Eigen::Vector3f::Zero();
+        if (!shadow || shadow->unoccluded(hit->point, n)) c = material.shade({hit->point, n, l, e, &tri, hit->bary});
+        c.array() += static_cast<float>(options.ambient);
+        return {c.x(), c.y(), c.z()};
+    };
+    const cv::Rect region = options.region.value_or(cv::Rect(0, 0, camera.width, camera.height)) &
+                            cv::Rect(0, 0, camera.width, camera.height);
+    parallelRanges(static_cast<std::size_t>(region.height), threads, [&](std::size_t y0, std::size_t y1) {
+        for (int y = region.y + static_cast<int>(y0); y < region.y + static_cast<int>(y1); ++y) {
             auto* row = out.ptr<cv::Vec3f>(y);
-            for (int x = 0; x < camera.width; ++x) {
-                const auto hit = caster.hit(x, y);
-                double meshDistance = hit ? (hit->point.cast<double>() - center).norm() : 1e300;
-                if (options.sphere) {
-                    // The synthetic sphere ignores distortion: it sits away from the image edges.
-                    const Eigen::Vector3d dir = pixelRay(camera, x, y);
-                    const auto t = intersectSphere(center, dir, *options.sphere);
-                    if (t && *t < meshDistance) {
-                        const Eigen::Vector3d p = center + *t * dir;
-                        const Eigen::Vector3d n = (p - options.sphere->center).normalized();
-                        const Eigen::Vector3d r = dir - 2 * dir.dot(n) * n;
-                        const double c = r.dot(light.normalized());
-                        // A soft-edged disc: full radiance inside, a one-pixel-ish falloff.
-                        const double edge = std::clamp((c - cosHighlight) / (1 - cosHighlight) * 4.0 + 0.5, 0.0, 1.0);
-                        const double env = options.environment * (0.6 + 0.4 * r.y());
-                        const float value = static_cast<float>(env + edge * options.highlightRadiance);
-                        row[x] = cv::Vec3f(value, value, value);
-                        continue;
-                    }
-                }
-                if (options.analyticObject) {
-                    const Eigen::Vector3d dir = pixelRay(camera, x, y);
-                    const auto t = intersectSphere(center, dir, *options.analyticObject);
-                    if (!t) continue;
-                    const Eigen::Vector3f p = (center + *t * dir).cast<float>();
-                    const Eigen::Vector3f n = (p - options.analyticObject->center.cast<float>()).normalized();
-                    const Eigen::Vector3f e = (center.cast<float>() - p).normalized();
-                    Eigen::Vector3f c = material.shade({p, n, l, e, nullptr, Eigen::Vector3f::Zero()});
-                    c.array() += static_cast<float>(options.ambient);
-                    row[x] = cv::Vec3f(c.x(), c.y(), c.z());
-                    continue;
-                }
-                if (!hit) continue;
-                const auto& tri = mesh.triangles[hit->triangle];
-                Eigen::Vector3f n = hit->bary[0] * mesh.normals[tri[0]] + hit->bary[1] * mesh.normals[tri[1]] +
-                                    hit->bary[2] * mesh.normals[tri[2]];
-                n.normalize();
-                const Eigen::Vector3f e = (center.cast<float>() - hit->point).normalized();
-                Eigen::Vector3f c = Eigen::Vector3f::Zero();
-                if (!shadow || shadow->unoccluded(hit->point, n))
-                    c = material.shade({hit->point, n, l, e, &tri, hit->bary});
-                c.array() += static_cast<float>(options.ambient);
-                row[x] = cv::Vec3f(c.x(), c.y(), c.z());
+            for (int x = region.x; x < region.x + region.width; ++x) {
+                row[x] = objectRadiance(x, y);
+                // The chrome sphere is drawn over the object (it sits beside it, never behind).
+                if (options.sphere && nearSphere(camera, *options.sphere, x, y))
+                    row[x] = sphereRadiance(camera, *options.sphere, light.normalized(), x, y, options, cosHighlight,
+                                            row[x]);
             }
         }
     });

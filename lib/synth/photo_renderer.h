@@ -25,11 +25,15 @@ struct SyntheticPhotoOptions {
     double lightAngularRadiusDeg = 2.0;
     double highlightRadiance = 4.0;   // clips in 8-bit output, as a real highlight does
     double environment = 0.03;        // what the sphere reflects elsewhere (a dim room)
+    int sphereSamples = 4;            // sphere pixels are averaged over n × n sub-pixel rays (a lens's blur)
     int shadowMapSize = 2048;
     // Render this sphere analytically in place of the mesh, which approximates it (its vertices
     // lie on it): the photo is then smooth across the mesh's faces, for fixtures that must be
     // exact at the vertices. Materials see the sphere's point and normal; no triangle.
     std::optional<Sphere> analyticObject;
+    // Render only this rectangle of the image (the rest stays black): tests that look at a
+    // sphere's highlight need only the pixels around it.
+    std::optional<cv::Rect> region;
 };
 
 cv::Mat renderSyntheticPhoto(const model::Mesh& mesh, const Material& material,

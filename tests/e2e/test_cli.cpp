@@ -6,8 +6,10 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "io/mesh_io.h"
+#include "io/ply_export.h"
 #include "support/test_support.h"
 #include "synth/acquisition.h"
 #include "synth/shapes.h"
@@ -31,7 +33,7 @@ json relumeJson(const std::vector<std::string>& args) {
 // One acquisition shared by the tests of this file: a sphere, 12 fit + 3 control photos.
 struct Acquisition {
     test::TempDir dir{"relume-cli"};
-    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 4, 200, 160, 12, 3, true);
+    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 4, 320, 240, 12, 3, true);
     fs::path mesh = files.mesh;
     std::vector<std::string> fitPhotos() const { return files.fitPhotoArgs(); }
 };
@@ -136,7 +138,7 @@ TEST(Cli, FullSessionWithJson) {
     cv::Mat img = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(img.type(), CV_8UC4);
     EXPECT_EQ(img.at<cv::Vec4b>(0, 0)[3], 0);
-    EXPECT_EQ(img.at<cv::Vec4b>(80, 100)[3], 255);
+    EXPECT_EQ(img.at<cv::Vec4b>(120, 160)[3], 255);  // the middle of the object
     auto byCamera = runRelume({"render", p, "--camera", a.files.camera.string(), "--light", "0,0,1", "--out",
                             (a.dir / "cam.png").string()});
     EXPECT_EQ(byCamera.exitCode, 0) << byCamera.err;
@@ -171,7 +173,7 @@ TEST(Cli, BadInputGivesOneClearLineAndChangesNothing) {
     expectRefused({"add-photo", ps, "--view", "front", (a.dir / "wrong.png").string(), "--light", "0,0,1"}, p, "60×50");
     const std::string jpegBytes = [] {
         std::vector<uchar> buf;
-        cv::Mat m(160, 200, CV_8UC3, cv::Scalar(50, 60, 70));
+        cv::Mat m(240, 320, CV_8UC3, cv::Scalar(50, 60, 70));
         cv::imencode(".jpg", m, buf);
         return std::string(buf.begin(), buf.end());
     }();
@@ -191,7 +193,7 @@ TEST(Cli, BadInputGivesOneClearLineAndChangesNothing) {
     expectRefused({"new", fresh.string(), "--mesh", (a.dir / "cut.ply").string()}, fresh, "cut.ply");
     auto withNan = synth::makeIcosphere(1);
     withNan.positions[3].y() = std::nanf("");
-    ASSERT_TRUE(io::saveMeshPly(a.dir / "nan.ply", withNan));
+    ASSERT_TRUE(io::writeMeshPly(a.dir / "nan.ply", withNan));
     expectRefused({"new", fresh.string(), "--mesh", (a.dir / "nan.ply").string()}, fresh, "non-finite");
     test::writeText(a.dir / "nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
     expectRefused({"new", fresh.string(), "--mesh", (a.dir / "nofaces.obj").string()}, fresh, "no faces");
@@ -219,9 +221,67 @@ TEST(Cli, ReadOnlyProjectIsReportedAndUntouched) {
     expectRefused({"add-view", p.string(), "--camera", a.files.camera.string()}, p, "Read-only file system");
 }
 
+TEST(Cli, LightsFromTheChromeSphere) {
+    auto& a = acquisition();
+    const fs::path p = a.dir / "sphere.relume";
+    const std::string ps = p.string();
+    ASSERT_EQ(runRelume({"new", ps, "--mesh", a.mesh.string()}).exitCode, 0);
+    ASSERT_EQ(runRelume({"add-view", ps, "--camera", a.files.camera.string(), "--name", "front"}).exitCode, 0);
+    // No --light, no --lp: the sphere of the view's first photo is found and gives every light.
+    std::vector<std::string> args = {"add-photo", ps, "--view", "front", "--json"};
+    for (const auto& f : a.fitPhotos()) args.push_back(f);
+    auto added = relumeJson(args);
+    ASSERT_EQ(added["photos"].size(), 12u);
+    auto lights = relumeJson({"lights", ps, "--json"});
+    ASSERT_EQ(lights["photos"].size(), 12u);
+    // Against the lights the photos were rendered with (lights.lp).
+    const std::string lpText = test::readText(a.files.lights);
+    int ok = 0;
+    for (const auto& ph : lights["photos"]) {
+        for (const char* key : {"photo", "file", "light_lp", "light_world", "azimuth_deg", "elevation_deg", "confidence",
+                                "status", "message"})
+            EXPECT_TRUE(ph.contains(key)) << key;
+        if (ph["status"] != "ok") continue;
+        ++ok;
+        const auto at = lpText.find(ph["file"].get<std::string>());
+        ASSERT_NE(at, std::string::npos);
+        std::istringstream line(lpText.substr(at + ph["file"].get<std::string>().size()));
+        Eigen::Vector3d truth, got(ph["light_lp"][0], ph["light_lp"][1], ph["light_lp"][2]);
+        line >> truth.x() >> truth.y() >> truth.z();
+        // The sphere is only ~17 px in radius here: this checks the plumbing; the accuracy is
+        // measured on proper spheres in test_light_accuracy.cpp.
+        EXPECT_LT(std::acos(std::min(1.0, truth.normalized().dot(got))) * 180 / M_PI, 5.0) << ph["file"];
+    }
+    EXPECT_GE(ok, 10);
+    auto sphere = relumeJson({"sphere", ps, "--view", "front", "--json"});
+    ASSERT_EQ(sphere["spheres"].size(), 1u);
+    EXPECT_GT(sphere["spheres"][0]["radius"].get<double>(), 5.0);
+    // .lp export and import, and a light set by hand.
+    const fs::path lp = a.dir / "exported.lp";
+    EXPECT_EQ(runRelume({"lights", ps, "--view", "front", "--export-lp", lp.string()}).exitCode, 0);
+    EXPECT_NE(test::readText(lp).find("photo_000.png"), std::string::npos);
+    auto imported = relumeJson({"lights", ps, "--view", "front", "--import-lp", a.files.lights.string(), "--json"});
+    for (const auto& ph : imported["photos"]) EXPECT_EQ(ph["source"], "lp");
+    auto set = relumeJson({"lights", ps, "--set", "3=0,0,1", "--json"});
+    EXPECT_EQ(set["photos"][2]["source"], "manual");
+    EXPECT_NEAR(set["photos"][2]["elevation_deg"].get<double>(), 90.0, 1e-6);
+    // A black photo gets a per-photo failure, the others keep their lights.
+    cv::Mat black(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+    cv::imwrite((a.dir / "black.png").string(), black);
+    auto dark = relumeJson({"add-photo", ps, "--view", "front", (a.dir / "black.png").string(), "--json"});
+    auto after = relumeJson({"lights", ps, "--view", "front", "--json"});
+    EXPECT_EQ(after["photos"].back()["status"], "failed");
+    EXPECT_NE(after["photos"].back()["message"].get<std::string>().find("too dark"), std::string::npos);
+    expectRefused({"lights", ps, "--set", "99=0,0,1"}, p, "no photo 99");
+    expectRefused({"lights", ps, "--set", "1=0,0,0"}, p, "zero length");
+    expectRefused({"sphere", ps, "--view", "front", "--circle", "10,10,-3"}, p, "radius");
+    auto fit = relumeJson({"fit", ps, "--json"});
+    EXPECT_EQ(fit["photos_used"], 12);  // the failed photo stays out
+}
+
 TEST(Cli, HelpTeachesEveryCommand) {
-    for (const char* cmd : {"new", "add-view", "add-photo", "import-rti", "fit", "render", "validate", "export", "info",
-                            "bench", "demo"}) {
+    for (const char* cmd : {"new", "add-view", "add-photo", "import-rti", "sphere", "lights", "fit", "render", "validate",
+                            "export", "info", "bench", "demo"}) {
         auto r = runRelume({cmd, "--help"});
         EXPECT_EQ(r.exitCode, 0) << cmd;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;

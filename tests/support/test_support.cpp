@@ -8,6 +8,7 @@
 #include <atomic>
 
 #include "io/mesh_io.h"
+#include "io/ply_export.h"
 #include "synth/acquisition.h"
 #include "synth/shapes.h"
 #include <fstream>
@@ -90,7 +91,7 @@ SphereAcquisition writeSphereAcquisition(const fs::path& folder, int subdivision
     const auto sphere = synth::makeIcosphere(subdivisions);
     SphereAcquisition a;
     a.mesh = folder / "sphere.ply";
-    EXPECT_TRUE(io::saveMeshPly(a.mesh, sphere));
+    EXPECT_TRUE(io::writeMeshPly(a.mesh, sphere));
     const auto material = synth::CoefficientMaterial::smooth(sphere, model::ReflectanceModel::CosCubic);
     synth::AcquisitionSpec spec;
     spec.width = width;

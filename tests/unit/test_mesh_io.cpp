@@ -4,6 +4,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "io/mesh_io.h"
+#include "io/ply_export.h"
 #include "support/test_support.h"
 #include "synth/shapes.h"
 
@@ -49,7 +50,7 @@ TEST(MeshIo, OffAndStlAndNormalsFromFile) {
     }
     // Our PLY writer keeps normals; reading back takes them from the file.
     auto sphere = synth::makeIcosphere(2);
-    ASSERT_TRUE(io::saveMeshPly(dir / "s.ply", sphere));
+    ASSERT_TRUE(io::writeMeshPly(dir / "s.ply", sphere));
     auto back = io::loadMesh(dir / "s.ply");
     ASSERT_TRUE(back);
     EXPECT_TRUE(back->report.normalsFromFile);
@@ -82,7 +83,7 @@ TEST(MeshIo, BadMeshesGiveClearErrors) {
     expectError(dir / "empty.ply", "empty");
     auto withNan = synth::makeIcosphere(1);
     withNan.positions[3].y() = std::nanf("");
-    ASSERT_TRUE(io::saveMeshPly(dir / "nan.ply", withNan));
+    ASSERT_TRUE(io::writeMeshPly(dir / "nan.ply", withNan));
     expectError(dir / "nan.ply", "non-finite");
     test::writeText(dir / "points.ply",
                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
