@@ -11,11 +11,6 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
-#ifdef SPHERE_OUTLINE_DEBUG
-#include <chrono>
-#include <cstdlib>
-#include <opencv2/imgcodecs.hpp>
-#endif
 
 namespace relume::calib {
 
@@ -452,20 +447,14 @@ SphereOutline toOutline(const RobustFit& f) {
 // Rim search
 
 // Rim candidates along each ray: the few strongest edges, since the strongest alone is often a
-// reflection inside the ball where the rim itself has little contrast. The weight is the edge's
-// strength relative to a typical rim edge of the photo, capped at 1.
-struct Candidate {
-    Eigen::Vector2d point{0, 0};
-    double weight = 0;
-};
-using RayCandidates = std::vector<std::vector<Candidate>>;
+// reflection inside the ball where the rim itself has little contrast. Strongest first.
+using RayCandidates = std::vector<std::vector<Eigen::Vector2d>>;
 
-// How much a candidate at distance d supports a model: its weight, fading to zero at `tol`.
-inline double support(const Candidate& c, double d, double tol) {
-    return d < tol ? c.weight * (1 - (d * d) / (tol * tol)) : 0.0;
-}
+// How much a candidate at distance d supports a model: fully on it, fading to nothing at `tol`
+// (a truncated quadratic, as in MSAC).
+inline double support(double d, double tol) { return d < tol ? 1 - (d * d) / (tol * tol) : 0.0; }
 
-// Per ray, the candidate that supports the model most (strong and close), when within `tol`.
+// Per ray, the candidate closest to the model, when within `tol`.
 template <class Model, class Dist>
 std::vector<Eigen::Vector2d> pickPerRay(const RayCandidates& rays, const Model& m, Dist dist, double tol,
                                         std::vector<double>* residuals = nullptr,
@@ -475,14 +464,14 @@ std::vector<Eigen::Vector2d> pickPerRay(const RayCandidates& rays, const Model& 
     if (supported) supported->assign(rays.size(), 0);
     for (std::size_t i = 0; i < rays.size(); ++i) {
         double best = 0, bestDistance = 0;
-        const Candidate* pick = nullptr;
+        const Eigen::Vector2d* pick = nullptr;
         for (const auto& c : rays[i]) {
-            const double d = dist(m, c.point);
-            const double s = support(c, std::abs(d), tol);
+            const double d = dist(m, c);
+            const double s = support(std::abs(d), tol);
             if (s > best) best = s, bestDistance = d, pick = &c;
         }
         if (!pick) continue;
-        pts.push_back(pick->point);
+        pts.push_back(*pick);
         if (residuals) residuals->push_back(bestDistance);
         if (supported) (*supported)[i] = 1;
     }
@@ -496,7 +485,7 @@ double rimScore(const RayCandidates& rays, const Model& m, Dist dist, int& expla
     explained = 0;
     for (const auto& ray : rays) {
         double best = 0;
-        for (const auto& c : ray) best = std::max(best, support(c, std::abs(dist(m, c.point)), kRimTolerance));
+        for (const auto& c : ray) best = std::max(best, support(std::abs(dist(m, c)), kRimTolerance));
         score += best;
         explained += best > 0;
     }
@@ -544,8 +533,8 @@ double sharedResidual(const RayCandidates& rays, const std::vector<char>& a, con
         if (!a[i] && !b[i]) continue;
         double best = 0, residual = kRimTolerance;
         for (const auto& c : rays[i]) {
-            const double d = std::abs(dist(m, c.point));
-            const double sc = support(c, d, kRimTolerance);
+            const double d = std::abs(dist(m, c));
+            const double sc = support(d, kRimTolerance);
             if (sc > best) best = sc, residual = d;
         }
         s += residual * residual;
@@ -566,10 +555,10 @@ std::optional<RobustFit> fitRim(const RayCandidates& rays, const ShapePrior& pri
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     // Candidates are sorted strongest first; draw the k-th with probability 2^-(k+1), so the
     // strong edges are tried most but weak rims (one code value in a dark photo) still are.
-    auto pickCandidate = [&](const std::vector<Candidate>& ray) {
+    auto pickCandidate = [&](const std::vector<Eigen::Vector2d>& ray) {
         std::size_t k = 0;
         for (double u = unit(rng); u < 0.5 && k + 1 < ray.size(); u *= 2) ++k;
-        return ray[k].point;
+        return ray[k];
     };
     std::optional<Circle> bestCircle;
     std::optional<Ellipse> bestEllipse;
@@ -648,7 +637,6 @@ constexpr std::size_t kPeaksPerRay = 6;
 // are texture or noise.
 constexpr double kRayFloor = 0.2;
 constexpr double kGlobalFloor = 0.1;
-constexpr bool kWeighted = false;
 
 // The strongest edges of each polarity along a ray from `c` in direction `dir`, between the radii
 // r0 and r1, in the boosted crop (coordinates of the full photo shifted by `origin`), each
@@ -689,13 +677,6 @@ RayPeaks searchRay(const cv::Mat& boosted, const cv::Mat& linear, const Eigen::V
         const double gm = sign * grad[u - 1], g0 = sign * grad[u], gp = sign * grad[u + 1];
         return g0 > 0 && g0 >= gm && g0 > gp;
     };
-#ifdef SPHERE_OUTLINE_DEBUG
-    if (std::getenv("RAYDBG") && std::abs(dir.x() + 1) < 5e-5 && dir.y() > 0) {
-        for (int k = 0; k < n; ++k)
-            std::fprintf(stderr, "s %.2f x %.2f f %.5f g %.5f\n", r0 + (k - 1) * kRayStep,
-                         (c + (r0 + (k - 1) * kRayStep) * dir).x(), f[static_cast<std::size_t>(k)], g[static_cast<std::size_t>(k)]);
-    }
-#endif
     auto peaks = [&](double sign) {
         std::vector<RayPeak> found;
         for (int k = 2; k + 2 < n; ++k) {
@@ -791,17 +772,6 @@ RimSearch searchRim(const RimCrop& crop, cv::Size photoSize, const SphereOutline
     }
     out.rays = static_cast<int>(peaks.size());
     if (peaks.size() < 12) return out;
-#ifdef SPHERE_OUTLINE_DEBUG
-    {
-        static int call = 0;
-        FILE* fp = std::fopen(format("/tmp/so_build/rays%d.txt", call++).c_str(), "w");
-        for (const auto& p : peaks) {
-            for (const auto& q : p.falling) std::fprintf(fp, "0 %f %f %f\n", q.point.x(), q.point.y(), q.response);
-            for (const auto& q : p.rising) std::fprintf(fp, "1 %f %f %f\n", q.point.x(), q.point.y(), q.response);
-        }
-        std::fclose(fp);
-    }
-#endif
 
     // Candidates of each polarity, and of both (a chrome ball can be darker than the background on
     // one side and brighter on the other). On rays where the rim has no contrast at all the peaks
@@ -825,20 +795,17 @@ RimSearch searchRim(const RimCrop& crop, cv::Size photoSize, const SphereOutline
         if (!(typical > 0)) return std::pair(std::move(rays), 0.0);
         for (std::size_t i = 0; i < lists.size(); ++i)
             for (const auto& q : lists[i])
-                if (q.response >= kGlobalFloor * typical)
-                    rays[i].push_back({q.point, kWeighted ? std::min(1.0, q.response / typical) : 1.0});
+                if (q.response >= kGlobalFloor * typical) rays[i].push_back(q.point);
         return std::pair(std::move(rays), median(strongest));
     };
     const auto [falling, fallingMedian] = collect(0);
     const auto [rising, risingMedian] = collect(1);
-    const auto [mixed, mixedMedian] = collect(2);
-    (void)mixedMedian;
     // The polarity with the larger median response is the rim's; both together win only when they
     // explain clearly more rays.
     const ShapePrior prior = shapePrior(guess, photo);
     out.fit = fitRim(fallingMedian >= risingMedian ? falling : rising, prior, options.ellipseGain);
     if (out.fit && out.fit->count > 0.85 * out.rays) return out;
-    auto mixedFit = fitRim(mixed, prior, options.ellipseGain);
+    auto mixedFit = fitRim(collect(2).first, prior, options.ellipseGain);
     if (mixedFit && (!out.fit || mixedFit->count > 1.15 * out.fit->count)) out.fit = std::move(mixedFit);
     return out;
 }
@@ -887,7 +854,7 @@ std::string describe(const SphereOutline& o) {
 void drawOutlineMask(cv::Mat& mask, const SphereOutline& outline, double margin) {
     if (mask.empty() || mask.type() != CV_8UC1 || !isFiniteOutline(outline)) return;
     // A per-pixel test over the bounding box, so that the mask agrees exactly with contains().
-    const Eigen::Vector2d e = halfExtent(outline, std::max(margin, -std::min(outline.a, outline.b)));
+    const Eigen::Vector2d e = halfExtent(outline, margin);
     const int x0 = std::max(0, static_cast<int>(std::floor(outline.center.x() - e.x())));
     const int x1 = std::min(mask.cols - 1, static_cast<int>(std::ceil(outline.center.x() + e.x())));
     const int y0 = std::max(0, static_cast<int>(std::floor(outline.center.y() - e.y())));
@@ -1003,22 +970,12 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
     } else {
         small = photo;
     }
-#ifdef SPHERE_OUTLINE_DEBUG
-    const auto tStart = std::chrono::steady_clock::now();
-    auto lap = [&](const char* what) {
-        std::fprintf(stderr, "  [%7.1f ms] %s\n",
-                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tStart).count(), what);
-    };
-    lap("resized");
-#else
-    auto lap = [](const char*) {};
-#endif
     const double sx = small.cols / static_cast<double>(size.width);
     const double sy = small.rows / static_cast<double>(size.height);
     const double s = 0.5 * (sx + sy);
     cv::Mat lum = luminance(small);
     // Blurred before the boost, so that noise averages out while it is still zero-mean.
-    cv::GaussianBlur(lum, lum, cv::Size(0, 0), 1.0);
+    cv::GaussianBlur(lum, lum, cv::Size(0, 0), 1.5);
     if (!boostInPlace(lum, 0.995))
         return fail("no sphere found: the photo is black — check the exposure and that the chrome "
                     "sphere is in the frame");
@@ -1032,9 +989,6 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
     // are reported as partly outside rather than not found.
     const int pad = static_cast<int>(std::ceil(0.5 * maxRw));
     cv::copyMakeBorder(gray, gray, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-#ifdef SPHERE_OUTLINE_DEBUG
-    if (std::getenv("GRAYDBG")) cv::imwrite(std::getenv("GRAYDBG"), gray);
-#endif
 
     std::vector<SphereOutline> accepted;
     std::optional<SphereOutline> partlyOutside, tooSmall;
@@ -1047,11 +1001,10 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
                 std::abs(t.radius - roughOutline.radius) < 0.3 * std::max(t.radius, roughOutline.radius))
                 return;
         tried.push_back(roughOutline);
+        // Inside a sphere already found is the same sphere again, or a reflection in it.
+        for (const auto& a : accepted)
+            if (a.contains(roughOutline.center)) return;
         auto refined = refine(photo, roughOutline, options, 0.3);
-#ifdef SPHERE_OUTLINE_DEBUG
-        if (refined) std::fprintf(stderr, "  refined %.2f %.2f r %.2f res %.3f n %d\n", refined->center.x(), refined->center.y(), refined->radius, refined->rimResidual, refined->rimPoints);
-        else std::fprintf(stderr, "  refine failed: %s\n", refined.error().message.c_str());
-#endif
         if (!refined) return;
         const SphereOutline& o = *refined;
         // The refinement must stay on the sphere that the coarse search saw.
@@ -1089,12 +1042,8 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
         cv::magnitude(dx, dy, magnitude);
         edgeNoise = quantile(magnitude, 0.5);
     }
-#ifdef SPHERE_OUTLINE_DEBUG
-    std::fprintf(stderr, "edge noise %.1f\n", edgeNoise);
-#endif
-    lap("boosted");
     for (const auto& [cannyBase, perfectness] : passes) {
-        const double canny = std::max(cannyBase, 6 * edgeNoise);
+        const double canny = std::max(cannyBase, 8 * edgeNoise);
         std::vector<cv::Vec3f> circles;
         cv::HoughCircles(gray, circles, cv::HOUGH_GRADIENT_ALT, 1.5, std::max(4.0, 2 * minRw), canny, perfectness,
                          static_cast<int>(std::floor(minRw)), static_cast<int>(std::ceil(maxRw)));
@@ -1102,17 +1051,12 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
             cv::HoughCircles(gray, circles, cv::HOUGH_GRADIENT, 1.0, std::max(4.0, 2 * minRw), canny / 2,
                              std::max(10.0, 0.5 * minRw), static_cast<int>(std::floor(minRw)),
                              static_cast<int>(std::ceil(maxRw)));
-#ifdef SPHERE_OUTLINE_DEBUG
-        for (const auto& k : circles) std::fprintf(stderr, "hough canny %.0f: %.1f %.1f r %.1f\n", canny, k[0] - pad, k[1] - pad, k[2]);
-#endif
-        lap("hough");
         const std::size_t limit = std::min<std::size_t>(circles.size(), 16);
         for (std::size_t i = 0; i < limit; ++i) {
             const Eigen::Vector2d cw(circles[i][0] - pad, circles[i][1] - pad);
             const Eigen::Vector2d c((cw.x() + 0.5) / sx - 0.5, (cw.y() + 0.5) / sy - 0.5);
             consider(SphereOutline::circle(c, circles[i][2] / s));
         }
-        lap("refined");
         if (!accepted.empty()) break;
     }
 
@@ -1132,19 +1076,17 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
     auto score = [](const SphereOutline& o) { return o.rimPoints / (1.0 + o.rimResidual); };
     std::sort(accepted.begin(), accepted.end(),
               [&](const SphereOutline& l, const SphereOutline& r) { return score(l) > score(r); });
-    // A smaller outline around a point inside a larger one is a reflection in that ball.
-    std::erase_if(accepted, [&](const SphereOutline& o) {
-        return std::any_of(accepted.begin(), accepted.end(), [&](const SphereOutline& k) {
-            return k.radius > o.radius && k.contains(o.center);
-        });
-    });
     std::vector<SphereOutline> out;
     for (const auto& o : accepted) {
+        // A smaller outline around a point inside a larger one is a reflection in that ball.
+        const bool reflection = std::any_of(accepted.begin(), accepted.end(), [&](const SphereOutline& k) {
+            return k.radius > o.radius && k.contains(o.center);
+        });
         const bool overlaps = std::any_of(out.begin(), out.end(), [&](const SphereOutline& k) {
             return (k.center - o.center).norm() < k.radius + o.radius;
         });
-        if (!overlaps) out.push_back(o);
-        if (static_cast<int>(out.size()) >= options.maxSpheres) break;
+        if (!reflection && !overlaps) out.push_back(o);
+        if (static_cast<int>(out.size()) >= std::max(1, options.maxSpheres)) break;
     }
     return out;
 }

@@ -8,8 +8,7 @@
 
 using namespace relume;
 
-// Thresholds: what the detector reaches today, so that regressions fail. The issue asks for a
-// mean of 0.25° and a maximum of 1° (synthetic) and a median of 2° (real): see the closing notes.
+// The issue's figures: synthetic mean ≤ 0.25°, max ≤ 1°; real median ≤ 2° against lights.txt.
 TEST(LightAccuracy, SyntheticSpheresAnywhereInTheFrame) {
     pipeline::SphereLightSpec spec;  // 60 lights, elevations 10–90°, 5 placements, 8-bit with noise
     auto r = pipeline::runSyntheticSphereLights(spec);
@@ -18,9 +17,9 @@ TEST(LightAccuracy, SyntheticSpheresAnywhereInTheFrame) {
               << "°, outline error " << r->outlineErrorPx << " px, failed " << r->failed << "\n";
     EXPECT_EQ(r->failed, 0u);
     EXPECT_EQ(r->errorsDeg.size(), 300u);
-    EXPECT_LE(r->meanDeg, 0.35);
-    EXPECT_LE(r->maxDeg, 1.1);
-    EXPECT_LE(r->outlineErrorPx, 0.35);
+    EXPECT_LE(r->meanDeg, 0.25);
+    EXPECT_LE(r->maxDeg, 1.0);
+    EXPECT_LE(r->outlineErrorPx, 0.25);
 }
 
 TEST(LightAccuracy, RealChromeSphereAgreesWithItsReference) {
@@ -32,7 +31,9 @@ TEST(LightAccuracy, RealChromeSphereAgreesWithItsReference) {
         std::cout << "\nuw_psm chrome: median " << r->medianDeg << "°, mean " << r->meanDeg << "°, detected outline vs mask "
                   << r->outlineErrorPx << " px\n";
         EXPECT_EQ(r->failed, 0u);
-        EXPECT_LE(r->medianDeg, 2.6);
+        // With the detected outline (the product's path) the median must reach 2°; the circle of
+        // the set's mask (a hand-given outline) lands a little further, at about 2.4°.
+        EXPECT_LE(r->medianDeg, detected ? 2.0 : 2.6);
         EXPECT_GE(r->outlineErrorPx, 0.0) << "the outline must be found automatically";
         EXPECT_LE(r->outlineErrorPx, 2.0);
     }

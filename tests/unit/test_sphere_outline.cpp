@@ -270,6 +270,31 @@ TEST(DetectSpheres, FindsASphereInALargePhoto) {
     }
 }
 
+TEST(DetectSpheres, FindsSeveralSpheresUpToTheLimit) {
+    // The renderer draws one sphere; two renders on black add up to a photo with both.
+    const auto a = renderSphere(640, 480, 180, 200, 40, 0, 0.0);
+    const auto b = renderSphere(640, 480, 470, 300, 30, 0, 0.0);
+    cv::Mat photo = a.photo + b.photo;
+    cv::Mat noise(photo.size(), CV_32FC3);
+    cv::RNG rng(4);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 0.5 / 255);
+    photo += noise;
+    const auto found = calib::detectSpheres(photo);
+    ASSERT_TRUE(found.has_value()) << found.error().message;
+    ASSERT_EQ(found->size(), 2u);
+    for (const auto* truth : {&a.truth, &b.truth}) {
+        const auto match = std::min_element(found->begin(), found->end(), [&](const auto& l, const auto& r) {
+            return (l.center - truth->center).norm() < (r.center - truth->center).norm();
+        });
+        expectMatches(*match, *truth, 0.3, "one of two spheres");
+    }
+    calib::SphereDetectOptions one;
+    one.maxSpheres = 1;
+    const auto best = calib::detectSpheres(photo, one);
+    ASSERT_TRUE(best.has_value()) << best.error().message;
+    EXPECT_EQ(best->size(), 1u);
+}
+
 TEST(RefineOutline, RecoversFromARoughGuess) {
     const auto scene = renderSphere(640, 480, 300, 200, 40, 5);
     const auto rough = SphereOutline::circle(scene.truth.center + Eigen::Vector2d(4, -3), 0.85 * scene.truth.radius);
