@@ -975,7 +975,7 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
     const double s = 0.5 * (sx + sy);
     cv::Mat lum = luminance(small);
     // Blurred before the boost, so that noise averages out while it is still zero-mean.
-    cv::GaussianBlur(lum, lum, cv::Size(0, 0), 1.5);
+    cv::GaussianBlur(lum, lum, cv::Size(0, 0), 1.0);
     if (!boostInPlace(lum, 0.995))
         return fail("no sphere found: the photo is black — check the exposure and that the chrome "
                     "sphere is in the frame");
@@ -1043,7 +1043,7 @@ Expected<std::vector<SphereOutline>> detectSpheres(const cv::Mat& photo, const S
         edgeNoise = quantile(magnitude, 0.5);
     }
     for (const auto& [cannyBase, perfectness] : passes) {
-        const double canny = std::max(cannyBase, 8 * edgeNoise);
+        const double canny = std::max(cannyBase, 6 * edgeNoise);
         std::vector<cv::Vec3f> circles;
         cv::HoughCircles(gray, circles, cv::HOUGH_GRADIENT_ALT, 1.5, std::max(4.0, 2 * minRw), canny, perfectness,
                          static_cast<int>(std::floor(minRw)), static_cast<int>(std::ceil(maxRw)));
