@@ -87,4 +87,18 @@ json validationJson(const pipeline::ValidationReport& r) {
             {"mean_rmse_srgb", r.meanRmseSrgb}};
 }
 
+json coverageJson(const std::vector<pipeline::ViewCoverage>& views) {
+    json out = json::array();
+    for (const auto& c : views)
+        out.push_back({{"view", c.view},
+                       {"visible", c.visible},
+                       {"fitted", c.fitted},
+                       {"under_determined", c.underDetermined},
+                       {"unobserved", c.unobserved},
+                       {"median_gap_deg", c.medianGapDeg},
+                       {"p90_gap_deg", c.p90GapDeg},
+                       {"max_gap_deg", c.maxGapDeg}});
+    return out;
+}
+
 }  // namespace relume::cli

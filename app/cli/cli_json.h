@@ -11,5 +11,6 @@ nlohmann::json meshJson(const pipeline::Session& s);
 nlohmann::json projectInfoJson(const pipeline::Session& s);
 nlohmann::json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, std::size_t vertices);
 nlohmann::json validationJson(const pipeline::ValidationReport& r);
+nlohmann::json coverageJson(const std::vector<pipeline::ViewCoverage>& views);
 
 }  // namespace relume::cli

@@ -60,17 +60,7 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
     if (a.json) {
         json j = fitSummaryJson(summary, model, s->mesh().vertexCount());
         j["seconds"] = seconds;
-        json views = json::array();
-        for (const auto& c : coverage)
-            views.push_back({{"view", c.view},
-                             {"visible", c.visible},
-                             {"fitted", c.fitted},
-                             {"under_determined", c.underDetermined},
-                             {"unobserved", c.unobserved},
-                             {"median_gap_deg", c.medianGapDeg},
-                             {"p90_gap_deg", c.p90GapDeg},
-                             {"max_gap_deg", c.maxGapDeg}});
-        j["coverage"] = views;
+        j["coverage"] = coverageJson(coverage);
         printJson(j);
     } else {
         std::cout << "fitted " << model::modelName(model) << " from " << summary.photosUsed << " photos ("
