@@ -55,17 +55,7 @@ const model::SphereOutline* closest(const std::vector<model::SphereOutline>& fou
 
 // The exact image outline of a sphere: the ellipse through the projections of its tangent rays.
 model::SphereOutline silhouette(const model::Camera& camera, const synth::Sphere& sphere) {
-    const Eigen::Vector3d c = camera.R * sphere.center + camera.t;
-    const Eigen::Vector3d axis = c.normalized();
-    const double alpha = std::asin(sphere.radius / c.norm());
-    const Eigen::Vector3d u = axis.cross(Eigen::Vector3d::UnitX()).normalized(), v = axis.cross(u);
-    std::vector<Eigen::Vector2d> rim;
-    for (int k = 0; k < 90; ++k) {
-        const double phi = 2 * std::numbers::pi * k / 90;
-        const Eigen::Vector3d d = std::cos(alpha) * axis + std::sin(alpha) * (std::cos(phi) * u + std::sin(phi) * v);
-        rim.emplace_back(camera.fx * d.x() / d.z() + camera.cx, camera.fy * d.y() / d.z() + camera.cy);
-    }
-    return *calib::fitOutline(rim, true);
+    return *calib::fitOutline(synth::sphereSilhouette(camera, sphere), true);
 }
 
 // How far (pixels) the outline's curve strays from the sphere's true silhouette: the cone of rays

@@ -120,6 +120,20 @@ cv::Mat renderSyntheticPhoto(const model::Mesh& mesh, const Material& material,
     return out;
 }
 
+std::vector<Eigen::Vector2d> sphereSilhouette(const model::Camera& camera, const Sphere& sphere, int points) {
+    const Eigen::Vector3d c = camera.R * sphere.center + camera.t;
+    const Eigen::Vector3d axis = c.normalized();
+    const double alpha = std::asin(sphere.radius / c.norm());
+    const Eigen::Vector3d u = axis.cross(Eigen::Vector3d::UnitX()).normalized(), v = axis.cross(u);
+    std::vector<Eigen::Vector2d> rim;
+    for (int k = 0; k < points; ++k) {
+        const double phi = 2 * std::numbers::pi * k / points;
+        const Eigen::Vector3d d = std::cos(alpha) * axis + std::sin(alpha) * (std::cos(phi) * u + std::sin(phi) * v);
+        rim.emplace_back(camera.fx * d.x() / d.z() + camera.cx, camera.fy * d.y() / d.z() + camera.cy);
+    }
+    return rim;
+}
+
 Sphere placeSphereInCorner(const model::Mesh& mesh, const model::Camera& camera,
                                  double radiusFraction) {
     const auto b = model::bounds(mesh);

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <vector>
 
 #include "base/job.h"
 #include "model/camera.h"
@@ -40,6 +41,10 @@ cv::Mat renderSyntheticPhoto(const model::Mesh& mesh, const Material& material,
                              const model::Camera& camera, const Eigen::Vector3d& light,
                              const SyntheticPhotoOptions& options = {},
                              const Job& job = Job::quiet());
+
+// Points on the exact image outline of a sphere seen by a pinhole camera (no distortion): the
+// projections of the cone of rays tangent to it, an ellipse when the sphere is off-axis.
+std::vector<Eigen::Vector2d> sphereSilhouette(const model::Camera& camera, const Sphere& sphere, int points = 90);
 
 // A chrome sphere placed near a corner of the image at the depth of the mesh centre, with a
 // radius of `radiusFraction` of the image height, not overlapping the mesh in the image.

@@ -30,17 +30,7 @@ struct SphereScene {
     }
     // The exact image of the sphere (an ellipse off-axis): the cone of rays tangent to it.
     model::SphereOutline trueOutline() const {
-        const Eigen::Vector3d c = camera.R * sphere.center + camera.t;
-        const Eigen::Vector3d axis = c.normalized();
-        const double alpha = std::asin(sphere.radius / c.norm());
-        const Eigen::Vector3d u = axis.cross(Eigen::Vector3d::UnitX()).normalized(), v = axis.cross(u);
-        std::vector<Eigen::Vector2d> rim;
-        for (int k = 0; k < 90; ++k) {
-            const double phi = 2 * std::numbers::pi * k / 90;
-            const Eigen::Vector3d d = std::cos(alpha) * axis + std::sin(alpha) * (std::cos(phi) * u + std::sin(phi) * v);
-            rim.emplace_back(camera.fx * d.x() / d.z() + camera.cx, camera.fy * d.y() / d.z() + camera.cy);
-        }
-        auto fitted = calib::fitOutline(rim, true);
+        auto fitted = calib::fitOutline(synth::sphereSilhouette(camera, sphere), true);
         EXPECT_TRUE(fitted) << fitted.error().message;
         return *fitted;
     }
