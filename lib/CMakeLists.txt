@@ -5,7 +5,7 @@ relume_module(base
 
 relume_module(model
   SOURCES model/camera.cpp model/light.cpp model/mesh.cpp model/project.cpp model/reflectance.cpp
-          model/sphere_outline.cpp
+          model/sphere_outline.cpp model/color_correction.cpp
   DEPS relume::base Eigen3::Eigen)
 
 relume_module(io
@@ -34,8 +34,9 @@ relume_module(samples
 
 relume_module(calib
   SOURCES calib/sphere_outline.cpp calib/highlight.cpp calib/sphere_light.cpp
+          calib/color_science.cpp calib/color_chart.cpp calib/chart_detection.cpp calib/color_fit.cpp
   DEPS relume::model opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d opencv_mcc)
 
 relume_module(fit
   SOURCES fit/fitter.cpp fit/coverage.cpp
@@ -53,10 +54,13 @@ relume_module(relief
 
 relume_module(synth
   SOURCES synth/shapes.cpp synth/materials.cpp synth/photo_renderer.cpp synth/acquisition.cpp
-  DEPS relume::raster relume::io relume::model opencv_core)
+          synth/color_chart_scene.cpp
+  DEPS relume::raster relume::io relume::model relume::calib opencv_core
+  PRIVATE_DEPS opencv_imgproc)
 
 relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
           pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
           pipeline/alignment.cpp pipeline/align_experiments.cpp
+          pipeline/color_calibration.cpp pipeline/session_color.cpp
   DEPS relume::render relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)

@@ -41,3 +41,4 @@ set_tests_properties(architecture PROPERTIES LABELS unit)
 # Camera import/export through the CLI (adds its sources to test_cli).
 include(e2e/camera_cli_tests.cmake)
 include(e2e/align_cli_tests.cmake)
+include(unit/color_tests.cmake)

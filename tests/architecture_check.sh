@@ -21,7 +21,7 @@ declare -A allowed=(
     [samples]="base model io raster"
     [fit]="base model io raster samples"
     [render]="base model io raster samples fit"
-    [synth]="base model io raster samples"
+    [synth]="base model io raster samples calib"
     [pipeline]="base model io raster samples fit render relief synth calib align"
 )
 for module in "${!allowed[@]}"; do

@@ -15,7 +15,61 @@ json sphereToJson(const model::SphereOutline& o) {
     return j;
 }
 
+json colorCorrectionToJson(const model::ColorCorrection& c) {
+    json matrix = json::array(), corners = json::array();
+    for (int r = 0; r < 3; ++r) matrix.push_back({c.matrix(r, 0), c.matrix(r, 1), c.matrix(r, 2)});
+    for (const auto& p : c.chartCorners) corners.push_back({p.x(), p.y()});
+    return {{"model", model::colorModelName(c.model)},
+            {"space", model::colorFitSpaceName(c.space)},
+            {"matrix", matrix},
+            {"offset", {c.offset.x(), c.offset.y(), c.offset.z()}},
+            {"curve", model::toneCurveName(c.curve)},
+            {"gamma", {c.gamma.x(), c.gamma.y(), c.gamma.z()}},
+            {"chart_file", c.chartFile},
+            {"chart_photo", c.chartPhoto},
+            {"reference", c.reference},
+            {"delta_e_before", c.deltaEBefore},
+            {"delta_e_after", c.deltaEAfter},
+            {"patches_used", c.patchesUsed},
+            {"chart_corners", corners},
+            {"mask_chart", c.maskChart}};
+}
+
 namespace {
+
+Expected<model::ColorCorrection> colorCorrectionFromJson(const json& j) {
+    model::ColorCorrection c;
+    try {
+        auto m = model::parseColorModel(j.at("model").get<std::string>());
+        auto space = model::parseColorFitSpace(j.value("space", "linear"));
+        if (!m || !space) return fail("the colour correction names an unknown model or space");
+        c.model = *m;
+        c.space = *space;
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) c.matrix(r, k) = j.at("matrix").at(r).at(k).get<float>();
+        for (int k = 0; k < 3; ++k) c.offset[k] = j.at("offset").at(k).get<float>();
+        auto curve = model::parseToneCurve(j.value("curve", "none"));
+        if (!curve) return fail("the colour correction names an unknown tone curve");
+        c.curve = *curve;
+        if (j.contains("gamma"))
+            for (int k = 0; k < 3; ++k) c.gamma[k] = j["gamma"].at(k).get<float>();
+        c.chartFile = j.value("chart_file", "");
+        c.chartPhoto = j.value("chart_photo", 0);
+        c.reference = j.value("reference", "xrite");
+        c.deltaEBefore = j.value("delta_e_before", 0.0);
+        c.deltaEAfter = j.value("delta_e_after", 0.0);
+        c.patchesUsed = j.value("patches_used", 0);
+        const json corners = j.value("chart_corners", json::array());
+        for (std::size_t k = 0; k < 4 && k < corners.size(); ++k)
+            c.chartCorners[k] = Eigen::Vector2f(corners[k].at(0).get<float>(), corners[k].at(1).get<float>());
+        c.maskChart = j.value("mask_chart", false);
+    } catch (const json::exception& e) {
+        return fail(std::string("the colour correction is malformed: ") + e.what());
+    }
+    if (!c.matrix.allFinite() || !c.offset.allFinite() || !(c.gamma.minCoeff() > 0))
+        return fail("the colour correction is not finite (or has a gamma that is not positive)");
+    return c;
+}
 
 Expected<model::SphereOutline> sphereFromJson(const json& j) {
     try {
@@ -104,6 +158,11 @@ Expected<model::Project> projectFromJson(const json& j) {
                 if (!sphere) return fail("view \"" + view.name + "\": " + sphere.error().message);
                 view.spheres.push_back(*sphere);
             }
+            if (v.contains("color") && !v["color"].is_null()) {
+                auto color = colorCorrectionFromJson(v["color"]);
+                if (!color) return fail("view \"" + view.name + "\": " + color.error().message);
+                view.color = *color;
+            }
             p.views.push_back(view);
         }
         for (const auto& ph : j.at("photos")) {
@@ -134,7 +193,8 @@ json projectToJson(const model::Project& p) {
         views.push_back({{"name", v.name},
                          {"camera", cameraToJson(v.camera)},
                          {"camera_source", v.cameraSource},
-                         {"spheres", spheres}});
+                         {"spheres", spheres},
+                         {"color", v.color ? colorCorrectionToJson(*v.color) : json(nullptr)}});
     }
     json photos = json::array();
     for (const auto& ph : p.photos) {

@@ -21,6 +21,10 @@ nlohmann::json settingsToJson(const model::Settings& s);
 // A sphere outline as the manifest stores it: {"center":[x,y],"radius","rim_residual",
 // "rim_points","ellipse":null|{"a","b","angle"}} (pixels, radians).
 nlohmann::json sphereToJson(const model::SphereOutline& o);
+// A view's colour correction as the manifest stores it (README "Project file"): "model",
+// "space", "matrix" (3 rows), "offset", "curve", "gamma", "chart_file", "chart_photo", "reference",
+// "delta_e_before", "delta_e_after", "patches_used", "chart_corners", "mask_chart".
+nlohmann::json colorCorrectionToJson(const model::ColorCorrection& c);
 nlohmann::json projectToJson(const model::Project& p);
 
 // Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer.

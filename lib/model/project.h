@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/camera.h"
+#include "model/color_correction.h"
 #include "model/reflectance.h"
 #include "model/sphere_outline.h"
 
@@ -27,6 +28,7 @@ struct View {
     // Where the camera came from, for the user: "given", "imported (colmap)", "points (PnP)",
     // "mi refined" ... Free text, shown by `relume info`.
     std::string cameraSource = "given";
+    std::optional<ColorCorrection> color;  // from a colour chart; absent: photos used as they are
 };
 
 struct Photo {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cctype>
 #include <sstream>
+#include <opencv2/imgproc.hpp>
 
 #include "base/log.h"
 #include "io/atomic_file.h"
@@ -134,7 +135,13 @@ Status Session::setCamera(int view, const model::Camera& camera, std::string sou
         v = before;
         return st;
     }
+    dropSamplesOfView(view);
     return {};
+}
+
+void Session::dropSamplesOfView(int view) {
+    for (const auto& p : m_project.photos)
+        if (p.view == view && m_store.remove(p.id)) m_momentsValid = false;
 }
 
 Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::path>& files,
@@ -270,6 +277,16 @@ samples::ProjectionOptions Session::projectionOptions(int view) const {
         // The sphere and a margin for its blurred rim and reflections of the object in it.
         for (const auto& sphere : v.spheres) calib::drawOutlineMask(o.mask, sphere, 3.0 + 0.05 * sphere.radius);
     }
+    if (v.color) {
+        o.color = *v.color;
+        if (v.color->maskChart) {
+            if (o.mask.empty()) o.mask = cv::Mat(v.camera.height, v.camera.width, CV_8U, cv::Scalar(0));
+            std::vector<cv::Point> chart;
+            for (const auto& c : v.color->chartCorners)
+                chart.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+            cv::fillConvexPoly(o.mask, chart, cv::Scalar(255));
+        }
+    }
     return o;
 }
 
@@ -281,6 +298,7 @@ std::uint64_t Session::cacheKey(const model::Photo& p) const {
         << p.light->y() << ',' << p.light->z() << '|' << m_project.settings.saturation << '|'
         << m_project.settings.depthMapSize;
     for (const auto& sphere : m_project.views[p.view].spheres) key << '|' << io::sphereToJson(sphere).dump();
+    if (const auto& color = m_project.views[p.view].color) key << '|' << io::colorCorrectionToJson(*color).dump();
     std::error_code ec;
     key << '|' << fs::file_size(photoPath(p), ec);
     const std::string s = key.str();

@@ -23,6 +23,7 @@
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
 #include "model/project.h"
+#include "pipeline/color_calibration.h"
 #include "samples/moments.h"
 #include "samples/projection.h"
 #include "samples/sample_store.h"
@@ -94,6 +95,17 @@ struct AlignReport {
     bool saved = false;                    // false: not converged, the view kept its camera
 };
 
+// A view's colour calibration: the chart photo is one of the view's photos or a separate file
+// (copied into the project's charts/ folder).
+struct ViewColorRequest {
+    std::optional<int> photoId;
+    std::optional<std::filesystem::path> file;
+    ColorRequest color;
+    // Mask the chart out of the view's projections; default: when the chart photo is one of the
+    // view's photos (the chart stayed in the scene), not for a separate chart photo.
+    std::optional<bool> maskChart;
+};
+
 class Session {
 public:
     // Creates the project folder (must not exist or be empty) with a copy of the mesh.
@@ -126,6 +138,12 @@ public:
                                         const LightSource& lights, model::PhotoRole role,
                                         const Job& job = Job::quiet());
     Status setModel(model::ReflectanceModel m);
+
+    // Colour calibration (README "Colour calibration"). calibrateColor measures the chart, fits
+    // the correction and stores it in the view; the view's photos are re-projected at the next
+    // fit. On any failure the view keeps its previous correction. clearColor removes it.
+    Expected<ColorReport> calibrateColor(int view, const ViewColorRequest& request, const Job& job = Job::quiet());
+    Status clearColor(int view);
 
     // Chrome spheres. findSpheres detects the outlines on a photo of the view (the given one, or
     // its first) and stores them; setSpheres stores outlines the user gives.
@@ -161,6 +179,8 @@ public:
 private:
     Session() = default;
     Status save();
+    // Forgets the in-memory samples of a view's photos (its camera or colours changed).
+    void dropSamplesOfView(int view);
     std::uint64_t cacheKey(const model::Photo& p) const;
     std::filesystem::path cachePath(const model::Photo& p) const;
     // Projects one photo (or loads it from the cache); sets *fromCache.

@@ -1,6 +1,7 @@
 #include "pipeline/validation.h"
 
 #include "io/image_io.h"
+#include "pipeline/color_calibration.h"
 #include "render/relight_renderer.h"
 
 namespace relume::pipeline {
@@ -40,6 +41,12 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
             auto* m = mask.ptr<std::uint8_t>(y);
             for (int x = 0; x < mask.cols; ++x)
                 if (px[x][0] >= saturation || px[x][1] >= saturation || px[x][2] >= saturation) m[x] = 0;
+        }
+        // The control photo in the same colours as the fit's samples (the view's correction).
+        if (const auto& color = project.views[p.view].color) {
+            cv::Mat outOfRange;
+            applyColorCorrection(photo->rgb, *color, &outOfRange);
+            mask.setTo(0, outOfRange);
         }
         const auto cmp = render::compareImages(rendered.rgba, photo->rgb, mask);
         ControlResult r;

@@ -116,13 +116,22 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
                 outcome[v] = Outcome::Saturated;
                 continue;
             }
-            Rgb16 rgb;
+            Eigen::Vector3f value;
             for (int ch = 0; ch < 3; ++ch) {
                 const float top = c00[ch] + b.fx * (c10[ch] - c00[ch]);
                 const float bottom = c01[ch] + b.fx * (c11[ch] - c01[ch]);
-                const float value = std::clamp(top + b.fy * (bottom - top), 0.0f, 1.0f);
-                rgb[ch] = static_cast<std::uint16_t>(std::lround(value * 65535.0f));
+                value[ch] = top + b.fy * (bottom - top);
             }
+            if (options.color) {
+                value = options.color->apply(value);
+                if (value.maxCoeff() >= 1.0f) {
+                    outcome[v] = Outcome::Saturated;
+                    continue;
+                }
+            }
+            Rgb16 rgb;
+            for (int ch = 0; ch < 3; ++ch)
+                rgb[ch] = static_cast<std::uint16_t>(std::lround(std::clamp(value[ch], 0.0f, 1.0f) * 65535.0f));
             colour[v] = rgb;
             outcome[v] = Outcome::Kept;
         }

@@ -7,10 +7,12 @@
 // footprint would mix another surface), and outside the mask; no channel is saturated.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "base/error.h"
 #include "base/job.h"
 #include "model/camera.h"
+#include "model/color_correction.h"
 #include "model/mesh.h"
 #include "raster/views.h"
 #include "samples/sample_store.h"
@@ -28,6 +30,9 @@ struct ProjectionOptions {
     // are already in attached shadow, so its bilinear sample would be darkened.
     double minCosLight = 0.05;
     cv::Mat mask;              // optional CV_8U at photo size: non-zero pixels are excluded
+    // The view's colour correction, applied to each sample after the clipping test on the raw
+    // pixels; a corrected sample outside [0, 1) cannot be stored and counts as saturated.
+    std::optional<model::ColorCorrection> color;
     raster::DepthTestOptions depthTest;
 };
 

@@ -1,0 +1,97 @@
+// Session: colour calibration of a view from a chart photo (README "Colour calibration").
+#include "io/atomic_file.h"
+#include "io/image_io.h"
+#include "pipeline/session.h"
+
+namespace relume::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The chart photo must show what the view's camera sees: same size (a chart photo of another
+// view or camera is the usual mistake).
+Status checkChartSize(const fs::path& file, const model::View& view) {
+    auto image = io::loadLinearImage(file);
+    if (!image) return std::unexpected(image.error());
+    if (image->rgb.cols != view.camera.width || image->rgb.rows != view.camera.height)
+        return fail(file.string() + " is " + std::to_string(image->rgb.cols) + "×" + std::to_string(image->rgb.rows) +
+                    " but view \"" + view.name + "\" has " + std::to_string(view.camera.width) + "×" +
+                    std::to_string(view.camera.height) +
+                    " photos: a chart photo must come from the view's own camera (a photo of another view?)");
+    return {};
+}
+
+}  // namespace
+
+Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& request, const Job& job) {
+    if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
+    const model::View& v = m_project.views[view];
+    if (request.photoId.has_value() == request.file.has_value())
+        return fail("give the chart photo either as a photo of the project or as a file, not both");
+    fs::path chartPath;
+    int chartPhoto = 0;
+    if (request.photoId) {
+        const model::Photo* p = m_project.findPhoto(*request.photoId);
+        if (!p) return fail("no photo " + std::to_string(*request.photoId) + " in the project");
+        if (p->view != view)
+            return fail("photo " + std::to_string(p->id) + " belongs to view \"" + m_project.views[p->view].name +
+                        "\", not \"" + v.name + "\": a chart corrects the photos of its own view (use --view " +
+                        m_project.views[p->view].name + ")");
+        chartPath = photoPath(*p);
+        chartPhoto = p->id;
+    } else {
+        chartPath = *request.file;
+        if (auto st = checkChartSize(chartPath, v); !st) return std::unexpected(st.error());
+    }
+
+    auto report = calibrateFromChart(chartPath, request.color, job);
+    if (!report) return std::unexpected(report.error());
+
+    model::ColorCorrection correction = report->fit.correction;
+    correction.chartPhoto = chartPhoto;
+    correction.maskChart = request.maskChart.value_or(chartPhoto != 0);
+    for (int k = 0; k < 4; ++k) correction.chartCorners[k] = report->chart.corners[k].cast<float>();
+
+    // A separate chart photo is kept in the project, so the correction can be checked later.
+    fs::path copied;
+    if (chartPhoto == 0) {
+        const fs::path relative = fs::path("charts") / ("view" + std::to_string(view) + "_" + chartPath.filename().string());
+        copied = m_folder / relative;
+        std::error_code ec;
+        fs::create_directories(copied.parent_path(), ec);
+        if (ec) return fail(copied.parent_path().string() + ": cannot create the folder (" + ec.message() + ")");
+        if (auto st = io::copyFileAtomic(chartPath, copied); !st) return std::unexpected(st.error());
+        correction.chartFile = relative.generic_string();
+    } else {
+        correction.chartFile = m_project.findPhoto(chartPhoto)->file;
+    }
+
+    const std::optional<model::ColorCorrection> before = v.color;
+    m_project.views[view].color = correction;
+    if (auto st = save(); !st) {
+        m_project.views[view].color = before;
+        // Only remove a copy that no previous correction still names.
+        std::error_code ec;
+        if (!copied.empty() && !(before && m_folder / before->chartFile == copied)) fs::remove(copied, ec);
+        return std::unexpected(st.error());
+    }
+    dropSamplesOfView(view);
+    report->fit.correction = correction;
+    return report;
+}
+
+Status Session::clearColor(int view) {
+    if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
+    model::View& v = m_project.views[view];
+    if (!v.color) return {};
+    const std::optional<model::ColorCorrection> before = v.color;
+    v.color.reset();
+    if (auto st = save(); !st) {
+        v.color = before;
+        return st;
+    }
+    dropSamplesOfView(view);
+    return {};
+}
+
+}  // namespace relume::pipeline
