@@ -42,6 +42,7 @@ void addFitCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addLightCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addCameraCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addAlignCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addColorCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addDemoCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addBenchCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 

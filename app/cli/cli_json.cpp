@@ -35,7 +35,8 @@ json projectInfoJson(const pipeline::Session& s) {
                          {"name", p.views[i].name},
                          {"width", c.width},
                          {"height", c.height},
-                         {"camera_source", p.views[i].cameraSource}});
+                         {"camera_source", p.views[i].cameraSource},
+                         {"color", p.views[i].color ? io::colorCorrectionToJson(*p.views[i].color) : json(nullptr)}});
     }
     json photos = json::array();
     for (const auto& ph : p.photos) {

@@ -1,5 +1,7 @@
 // Project commands: new, add-view, add-photo, import-rti, info.
 #include <filesystem>
+#include <iomanip>
+#include <iostream>
 
 #include "cli_common.h"
 #include "cli_json.h"
@@ -167,6 +169,11 @@ Status runInfo(const InfoArgs& a) {
         std::cout << "view " << i << " \"" << p.views[i].name << "\" " << p.views[i].camera.width << "×"
                   << p.views[i].camera.height << ": " << fitCount << " fit, " << control << " control, "
                   << skipped << " skipped photos\n";
+        if (const auto& c = p.views[i].color)
+            std::cout << "  colour: " << model::colorModelName(c->model)
+                      << (c->curve == model::ToneCurve::Gamma ? " + gamma" : "") << " correction from "
+                      << c->chartFile << ", mean ΔE00 " << std::fixed << std::setprecision(2) << c->deltaEBefore
+                      << " → " << c->deltaEAfter << std::defaultfloat << "\n";
     }
     for (const auto& ph : j["photos"]) {
         std::cout << "  photo " << ph["id"] << " " << ph["file"].get<std::string>() << " [" << ph["role"].get<std::string>()

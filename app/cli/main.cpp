@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     cli::addLightCommands(app, global, code);
     cli::addCameraCommands(app, global, code);
     cli::addAlignCommand(app, global, code);
+    cli::addColorCommand(app, global, code);
     cli::addFitCommands(app, global, code);
     cli::addDemoCommand(app, global, code);
     cli::addBenchCommand(app, global, code);

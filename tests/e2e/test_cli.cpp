@@ -10,6 +10,7 @@
 
 #include "io/mesh_io.h"
 #include "io/ply_export.h"
+#include "cli_run.h"
 #include "support/test_support.h"
 #include "synth/acquisition.h"
 #include "synth/shapes.h"
@@ -20,15 +21,9 @@ using nlohmann::json;
 
 namespace {
 
-test::CliResult runRelume(const std::vector<std::string>& args) { return test::runCli(RELUME_CLI, args); }
+using test::runRelume;
 
-json relumeJson(const std::vector<std::string>& args) {
-    auto r = runRelume(args);
-    EXPECT_EQ(r.exitCode, 0) << args.front() << ": " << r.err;
-    auto j = json::parse(r.out, nullptr, false);
-    EXPECT_FALSE(j.is_discarded()) << r.out;
-    return j;
-}
+using test::relumeJson;
 
 // One acquisition shared by the tests of this file: a sphere, 12 fit + 3 control photos.
 struct Acquisition {

@@ -12,6 +12,7 @@
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
 #include "pipeline/alignment.h"
+#include "cli_run.h"
 #include "support/test_support.h"
 #include "synth/acquisition.h"
 #include "synth/materials.h"
@@ -22,7 +23,7 @@ using nlohmann::json;
 
 namespace {
 
-test::CliResult runRelume(const std::vector<std::string>& args) { return test::runCli(RELUME_CLI, args); }
+using test::runRelume;
 
 // A project of the bunny with one view whose camera is the true one perturbed as in the issue
 // (2°, 2 % of the distance, 3 % focal), holding one photo rendered with the true camera.

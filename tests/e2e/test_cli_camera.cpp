@@ -7,6 +7,7 @@
 
 #include "io/camera_formats.h"
 #include "io/camera_json.h"
+#include "cli_run.h"
 #include "support/test_support.h"
 
 using namespace relume;
@@ -17,15 +18,9 @@ namespace {
 
 const fs::path kFiles = RELUME_CAMERA_FILES;
 
-test::CliResult runRelume(const std::vector<std::string>& args) { return test::runCli(RELUME_CLI, args); }
+using test::runRelume;
 
-json relumeJson(const std::vector<std::string>& args) {
-    auto r = runRelume(args);
-    EXPECT_EQ(r.exitCode, 0) << r.err;
-    auto j = json::parse(r.out, nullptr, false);
-    EXPECT_FALSE(j.is_discarded()) << r.out;
-    return j;
-}
+using test::relumeJson;
 
 model::Camera sceauxCamera(int image) { return test::sceauxCamera(image); }
 

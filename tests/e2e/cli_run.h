@@ -1,0 +1,24 @@
+#pragma once
+// The relume binary under test (RELUME_CLI, set by the test_cli target): run it, or run it and
+// parse its --json document, failing the test when it exits non-zero or prints no JSON.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "support/test_support.h"
+
+namespace relume::test {
+
+inline CliResult runRelume(const std::vector<std::string>& args) { return runCli(RELUME_CLI, args); }
+
+inline nlohmann::json relumeJson(const std::vector<std::string>& args) {
+    auto r = runRelume(args);
+    EXPECT_EQ(r.exitCode, 0) << args.front() << ": " << r.err;
+    auto j = nlohmann::json::parse(r.out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << r.out;
+    return j;
+}
+
+}  // namespace relume::test
