@@ -28,6 +28,22 @@ relume_module(align
   DEPS relume::raster opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_calib3d)
 
+# GPU plumbing: contexts, GL objects, the embedded shaders. Knows no domain types.
+file(GLOB RELUME_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.comp ${PROJECT_SOURCE_DIR}/shaders/*.glsl
+     ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
+set(RELUME_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
+string(REPLACE ";" "|" RELUME_SHADER_LIST "${RELUME_SHADER_FILES}")  # a list survives the command line
+add_custom_command(
+  OUTPUT ${RELUME_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${RELUME_EMBEDDED_SHADERS} "-DSOURCES=${RELUME_SHADER_LIST}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${RELUME_SHADER_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders" VERBATIM)
+relume_module(gpu
+  SOURCES gpu/context.cpp gpu/egl_context.cpp gpu/gl_objects.cpp gpu/shaders.cpp ${RELUME_EMBEDDED_SHADERS}
+  DEPS relume::base
+  PRIVATE_DEPS PkgConfig::EPOXY)
+
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
   DEPS relume::raster relume::io opencv_core)
@@ -39,8 +55,9 @@ relume_module(calib
   PRIVATE_DEPS opencv_imgproc opencv_calib3d opencv_mcc)
 
 relume_module(fit
-  SOURCES fit/fitter.cpp fit/coverage.cpp
-  DEPS relume::samples)
+  SOURCES fit/fitter.cpp fit/coverage.cpp fit/gpu_fitter.cpp
+  DEPS relume::samples relume::gpu
+  PRIVATE_DEPS PkgConfig::EPOXY)
 
 relume_module(render
   SOURCES render/relight_renderer.cpp render/error_map.cpp

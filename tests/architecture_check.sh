@@ -5,8 +5,15 @@ set -u
 root="$(cd "$(dirname "$0")/.." && pwd)"
 status=0
 
-if grep -rnE '#include *[<"](Q[A-Za-z]|GL/|epoxy/|EGL/|gphoto2)' "$root/lib"; then
-    echo "lib/ must not include Qt, GL or gphoto2 headers (the lines above)"
+if grep -rnE '#include *[<"](Q[A-Za-z]|gphoto2)' "$root/lib"; then
+    echo "lib/ must not include Qt or gphoto2 headers (the lines above)"
+    status=1
+fi
+# GL only where GPU work lives: the gpu module and the gpu_*.cpp twins of other modules; no
+# header outside lib/gpu/*.cpp names GL.
+if grep -rnE '#include *[<"](GL/|epoxy/|EGL/)' "$root/lib" --include='*.h' --include='*.cpp' |
+        grep -vE '^[^:]*/lib/gpu/[a-z_]+\.cpp:|^[^:]*/lib/[a-z]+/gpu_[a-z_]+\.cpp:'; then
+    echo "GL headers belong in lib/gpu/*.cpp and lib/<module>/gpu_*.cpp only (the lines above)"
     status=1
 fi
 
@@ -19,10 +26,11 @@ declare -A allowed=(
     [calib]="base model"
     [align]="base model raster"
     [samples]="base model io raster"
-    [fit]="base model io raster samples"
-    [render]="base model io raster samples fit"
-    [synth]="base model io raster samples calib"
-    [pipeline]="base model io raster samples fit render relief synth calib align"
+    [gpu]="base"
+    [fit]="base model io raster samples gpu"
+    [render]="base model io raster samples fit gpu"
+    [synth]="base model io raster samples calib gpu"
+    [pipeline]="base model io raster samples fit render relief synth calib align gpu"
 )
 for module in "${!allowed[@]}"; do
     for used in $(grep -rhoE '#include "[a-z_]+/' "$root/lib/$module" | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do

@@ -1,0 +1,113 @@
+#include "fit/gpu_fitter.h"
+
+#include <algorithm>
+
+#include "gpu/shaders.h"
+
+namespace relume::fit {
+namespace {
+
+std::size_t defaultBudget(const gpu::DeviceInfo& info) {
+    return info.memoryBytes > 0 ? static_cast<std::size_t>(info.memoryBytes / 4) : std::size_t{512} << 20;
+}
+
+struct ChunkBuffers {
+    gpu::Buffer moments{gpu::NoCreate}, counts{gpu::NoCreate}, coefficients{gpu::NoCreate}, degrees{gpu::NoCreate};
+};
+
+Expected<ChunkBuffers> allocate(std::size_t vertices) {
+    ChunkBuffers b;
+    auto moments = gpu::Buffer::create(vertices * 19 * sizeof(double));
+    if (!moments) return std::unexpected(moments.error());
+    auto counts = gpu::Buffer::create(vertices * sizeof(std::uint32_t));
+    if (!counts) return std::unexpected(counts.error());
+    auto coefficients = gpu::Buffer::create(vertices * 12 * sizeof(float));
+    if (!coefficients) return std::unexpected(coefficients.error());
+    auto degrees = gpu::Buffer::create(vertices * sizeof(std::int32_t));
+    if (!degrees) return std::unexpected(degrees.error());
+    b.moments = std::move(*moments);
+    b.counts = std::move(*counts);
+    b.coefficients = std::move(*coefficients);
+    b.degrees = std::move(*degrees);
+    return b;
+}
+
+}  // namespace
+
+Expected<GpuFitter> GpuFitter::create(gpu::Context& context) {
+    if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
+    auto program = gpu::loadComputeProgram("fit_moments.comp");
+    if (!program) return std::unexpected(program.error());
+    return GpuFitter(context, std::move(*program));
+}
+
+Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options, FitResult& out,
+                      const GpuFitOptions& gpuOptions, const Job& job) {
+    if (auto st = m_context->makeCurrent(); !st) return st;
+    static_assert(sizeof(samples::VertexMoments) == 19 * sizeof(double), "moments upload as 19 packed doubles");
+    const std::size_t n = moments.vertexCount();
+    out.model = moments.model();
+    out.coefficients.resize(n);
+    out.state.resize(n);
+    out.degree.resize(n);
+    out.sampleCount.resize(n);
+    if (n == 0) return {};
+
+    const auto& info = m_context->info();
+    const std::size_t budget = gpuOptions.memoryBudget ? gpuOptions.memoryBudget : defaultBudget(info);
+    std::size_t chunk = std::max<std::size_t>(1024, budget / kGpuFitBytesPerVertex);
+    if (info.maxStorageBlockBytes > 0)  // the moments buffer is the largest
+        chunk = std::min(chunk, static_cast<std::size_t>(info.maxStorageBlockBytes) / (19 * sizeof(double)));
+    chunk = std::min(chunk, n);
+
+    // Allocate once for the chunk size, halving it while the driver runs out of memory.
+    Expected<ChunkBuffers> buffers = allocate(chunk);
+    while (!buffers && chunk > 4096) {
+        chunk /= 2;
+        buffers = allocate(chunk);
+    }
+    if (!buffers)
+        return fail("the GPU fit cannot allocate its buffers even for " + std::to_string(chunk) + " vertices (" +
+                    buffers.error().message + "); lower --gpu-memory-budget or use --device cpu");
+
+    m_program.set("uMinSpread1", options.minSpread[0]);
+    m_program.set("uMinSpread2", options.minSpread[1]);
+    m_program.set("uMinSpread3", options.minSpread[2]);
+    m_program.set("uRidge", options.ridge);
+    m_program.set("uMinPivot", options.minPivot);
+    m_program.set("uMaxDegree", options.maxDegree);
+    std::vector<std::int32_t> degrees(chunk);
+    m_lastChunk = chunk;
+    m_lastChunks = 0;
+    for (std::size_t begin = 0; begin < n; begin += chunk) {
+        job.checkCancelled();
+        job.report(static_cast<double>(begin) / n, "fitting on the GPU");
+        const std::size_t count = std::min(chunk, n - begin);
+        auto& b = *buffers;
+        if (auto st = b.moments.upload(0, count * sizeof(samples::VertexMoments), &moments[begin]); !st) return st;
+        if (auto st = b.counts.upload(0, count * sizeof(std::uint32_t), moments.sampleCounts().data() + begin); !st) return st;
+        b.moments.bindStorage(0);
+        b.counts.bindStorage(1);
+        b.coefficients.bindStorage(2);
+        b.degrees.bindStorage(3);
+        m_program.set("uCount", static_cast<std::uint32_t>(count));
+        m_program.dispatch(count);
+        if (auto st = b.coefficients.download(0, count * 12 * sizeof(float), out.coefficients.data() + begin); !st) return st;
+        if (auto st = b.degrees.download(0, count * sizeof(std::int32_t), degrees.data()); !st) return st;
+        for (std::size_t i = 0; i < count; ++i) {
+            const std::size_t v = begin + i;
+            const std::int32_t d = degrees[i];
+            const std::uint32_t samples = moments.sampleCount(v);
+            out.degree[v] = static_cast<std::uint8_t>(std::max(d, 0));
+            out.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(samples, 65535));
+            out.state[v] = d < 0 ? VertexState::Unobserved
+                           : d < options.maxDegree ? VertexState::UnderDetermined
+                                                   : VertexState::Fitted;
+        }
+        ++m_lastChunks;
+    }
+    job.report(1.0, "fitting on the GPU");
+    return {};
+}
+
+}  // namespace relume::fit
