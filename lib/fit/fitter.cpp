@@ -132,9 +132,7 @@ void fitVertices(const samples::Moments& moments, const FitOptions& options, con
             r.coefficients[v] = f.coefficients;
             r.degree[v] = static_cast<std::uint8_t>(std::max(f.degree, 0));
             r.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(count, 65535));
-            r.state[v] = f.degree < 0                   ? VertexState::Unobserved
-                         : f.degree < options.maxDegree ? VertexState::UnderDetermined
-                                                        : VertexState::Fitted;
+            r.state[v] = vertexState(f.degree, options.maxDegree);
         }
     });
 }

@@ -43,6 +43,11 @@ struct VertexFit {
     int degree = -1;  // -1: no samples
 };
 
+// The state of a vertex fitted to `degree` (−1: no sample) when the model's full degree is maxDegree.
+inline VertexState vertexState(int degree, int maxDegree) {
+    return degree < 0 ? VertexState::Unobserved : degree < maxDegree ? VertexState::UnderDetermined : VertexState::Fitted;
+}
+
 VertexFit fitVertex(const samples::VertexMoments& m, std::uint32_t sampleCount,
                     const FitOptions& options = {});
 

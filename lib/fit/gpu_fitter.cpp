@@ -100,9 +100,7 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
             const std::uint32_t samples = moments.sampleCount(v);
             out.degree[v] = static_cast<std::uint8_t>(std::max(d, 0));
             out.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(samples, 65535));
-            out.state[v] = d < 0 ? VertexState::Unobserved
-                           : d < options.maxDegree ? VertexState::UnderDetermined
-                                                   : VertexState::Fitted;
+            out.state[v] = vertexState(d, options.maxDegree);
         }
         ++m_lastChunks;
     }
