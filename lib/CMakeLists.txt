@@ -79,5 +79,5 @@ relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
           pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
           pipeline/alignment.cpp pipeline/align_experiments.cpp
-          pipeline/color_calibration.cpp pipeline/session_color.cpp
+          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp
   DEPS relume::render relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)

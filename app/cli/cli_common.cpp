@@ -53,4 +53,21 @@ int reportError(const Error& e) {
 
 void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
+Expected<pipeline::ComputeDevice> openDevice(const GlobalOptions& options) {
+    auto kind = pipeline::parseDeviceKind(options.device);
+    if (!kind) return fail("--device: use auto, gpu or cpu");
+    auto device = pipeline::selectDevice(*kind);
+    if (device && !device->notice.empty() && !options.quiet && *kind == pipeline::DeviceKind::Auto &&
+        !device->context && device->notice.find("software") == std::string::npos)
+        std::cerr << "relume: note: " << device->notice << std::endl;
+    return device;
+}
+
+Status useDevice(pipeline::Session& session, const pipeline::ComputeDevice& device, const GlobalOptions& options) {
+    if (!device.context) return {};
+    fit::GpuFitOptions gpu;
+    gpu.memoryBudget = options.gpuMemoryBudgetMiB << 20;
+    return session.useGpu(*device.context, gpu);
+}
+
 }  // namespace relume::cli

@@ -10,12 +10,16 @@
 
 #include "base/error.h"
 #include "base/job.h"
+#include "pipeline/compute_device.h"
+#include "pipeline/session.h"
 
 namespace relume::cli {
 
 struct GlobalOptions {
     int threads = 0;
     bool quiet = false;
+    std::string device = "auto";     // --device auto|gpu|cpu
+    std::size_t gpuMemoryBudgetMiB = 0;  // --gpu-memory-budget; 0: from the driver
 };
 
 // Set by the SIGINT handler; every Job made by makeJob() watches it.
@@ -26,6 +30,11 @@ Job makeJob(const GlobalOptions& options);
 
 // "X,Y,Z" → vector; fails with a message naming the option.
 Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::string& option);
+
+// The compute device of --device; prints the one-line notice of an auto fallback on stderr.
+Expected<pipeline::ComputeDevice> openDevice(const GlobalOptions& options);
+// openDevice, then the session's fit on it when it is a GPU (the device must outlive the session).
+Status useDevice(pipeline::Session& session, const pipeline::ComputeDevice& device, const GlobalOptions& options);
 
 // Prints "relume: error: <message>" on stderr and returns exit code 1.
 int reportError(const Error& e);

@@ -80,7 +80,8 @@ json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, st
             {"fitted", f.fitted},
             {"under_determined", f.underDetermined},
             {"unobserved", f.unobserved},
-            {"sample_store_bytes", f.sampleStoreBytes}};
+            {"sample_store_bytes", f.sampleStoreBytes},
+            {"device", f.device}};
 }
 
 json validationJson(const pipeline::ValidationReport& r) {

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 
 #include "cli_common.h"
 #include "cli_json.h"
@@ -38,9 +39,27 @@ struct ExportArgs {
     bool json = false;
 };
 
+// A project opened with its fit on the --device (declared first: it outlives the session).
+struct OpenedProject {
+    pipeline::ComputeDevice device;
+    std::optional<pipeline::Session> session;
+};
+
+Expected<OpenedProject> openProject(const std::string& folder, const GlobalOptions& g) {
+    auto device = openDevice(g);
+    if (!device) return std::unexpected(device.error());
+    auto session = pipeline::Session::open(folder);
+    if (!session) return std::unexpected(session.error());
+    OpenedProject p{std::move(*device), std::move(*session)};
+    if (auto st = useDevice(*p.session, p.device, g); !st) return std::unexpected(st.error());
+    return p;
+}
+
 Status runFit(const FitArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
-    if (!s) return std::unexpected(s.error());
+    auto opened = openProject(a.project, g);
+    if (!opened) return std::unexpected(opened.error());
+    auto& s = opened->session;
+    const auto& device = opened->device;
     if (!a.model.empty()) {
         auto m = model::parseModel(a.model);
         if (!m) return fail("--model: unknown model \"" + a.model + "\" (use cubic or cos-cubic)");
@@ -66,7 +85,7 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
         std::cout << "fitted " << model::modelName(model) << " from " << summary.photosUsed << " photos ("
                   << summary.photosProjected << " projected, " << summary.photosFromCache << " cached, "
                   << summary.photosFailed << " failed), " << summary.samples << " samples in "
-                  << std::fixed << std::setprecision(2) << seconds << " s\n"
+                  << std::fixed << std::setprecision(2) << seconds << " s on the " << device.description << "\n"
                   << "vertices: " << summary.fitted << " fitted, " << summary.underDetermined
                   << " under-determined, " << summary.unobserved << " unobserved\n";
         for (const auto& c : coverage)
@@ -79,8 +98,9 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
 }
 
 Status runRender(const RenderArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
-    if (!s) return std::unexpected(s.error());
+    auto opened = openProject(a.project, g);
+    if (!opened) return std::unexpected(opened.error());
+    auto& s = opened->session;
     if (a.view.empty() == a.camera.empty()) return fail("give exactly one of --view or --camera");
     model::Camera camera;
     if (!a.view.empty()) {
@@ -115,8 +135,9 @@ Status runRender(const RenderArgs& a, const GlobalOptions& g) {
 }
 
 Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
-    if (!s) return std::unexpected(s.error());
+    auto opened = openProject(a.project, g);
+    if (!opened) return std::unexpected(opened.error());
+    auto& s = opened->session;
     const Job job = makeJob(g);
     auto fit = s->fit(job);
     if (!fit) return std::unexpected(fit.error());
@@ -138,8 +159,9 @@ Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
 }
 
 Status runExport(const ExportArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
-    if (!s) return std::unexpected(s.error());
+    auto opened = openProject(a.project, g);
+    if (!opened) return std::unexpected(opened.error());
+    auto& s = opened->session;
     auto fit = s->fit(makeJob(g));
     if (!fit) return std::unexpected(fit.error());
     if (auto st = pipeline::exportPly(*s, *fit, a.ply); !st) return st;

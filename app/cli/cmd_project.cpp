@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include "cli_common.h"
 #include "cli_json.h"
@@ -41,6 +42,7 @@ struct ImportRtiArgs {
 
 struct InfoArgs {
     std::string project;
+    std::optional<std::string> device;  // --device [auto|gpu|cpu]: describe the compute device
     bool json = false;
 };
 
@@ -144,7 +146,32 @@ Status runImportRti(const ImportRtiArgs& a, const GlobalOptions& g) {
     return {};
 }
 
-Status runInfo(const InfoArgs& a) {
+// `info --device`: the device a command would compute on, and why.
+Status runDeviceInfo(const InfoArgs& a, const GlobalOptions& g) {
+    GlobalOptions asked = g;
+    asked.device = a.device->empty() ? "auto" : *a.device;
+    asked.quiet = true;
+    auto d = openDevice(asked);
+    if (!d) return std::unexpected(d.error());
+    json j = {{"asked", asked.device}, {"device", d->name()}, {"description", d->description}, {"notice", d->notice},
+              {"gpu", nullptr}};
+    if (d->context) {
+        const auto& i = d->context->info();
+        j["gpu"] = {{"vendor", i.vendor}, {"renderer", i.renderer}, {"version", i.version}, {"platform", i.platform},
+                    {"software", i.software}, {"memory_bytes", i.memoryBytes},
+                    {"max_storage_block_bytes", i.maxStorageBlockBytes}};
+    }
+    if (a.json) printJson(j);
+    else {
+        std::cout << "--device " << asked.device << ": " << d->description << "\n";
+        if (!d->notice.empty()) std::cout << "  " << d->notice << "\n";
+    }
+    return {};
+}
+
+Status runInfo(const InfoArgs& a, const GlobalOptions& g) {
+    if (a.device) return runDeviceInfo(a, g);
+    if (a.project.empty()) return fail("give the project folder (or --device to describe the compute device)");
     auto s = pipeline::Session::open(a.project);
     if (!s) return std::unexpected(s.error());
     const json j = projectInfoJson(*s);
@@ -248,10 +275,14 @@ void addProjectCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cRti->callback([rtiArgs, &g, &code] { code = runCommand([&] { return runImportRti(*rtiArgs, g); }); });
 
     auto infoArgs = std::make_shared<InfoArgs>();
-    auto* cInfo = app.add_subcommand("info", "describe a project: mesh, views, photos, lights, settings");
-    cInfo->add_option("project", infoArgs->project, "project folder")->required();
+    auto* cInfo = app.add_subcommand("info", "describe a project: mesh, views, photos, lights, settings; or, with\n"
+                                             "--device [auto|gpu|cpu], the compute device that choice gives");
+    cInfo->add_option("project", infoArgs->project, "project folder");
+    cInfo->add_option("--device", infoArgs->device, "describe the device --device would compute on (default auto)")
+        ->expected(0, 1)
+        ->check(CLI::IsMember({"", "auto", "gpu", "cpu"}));
     cInfo->add_flag("--json", infoArgs->json, "machine-readable output");
-    cInfo->callback([infoArgs, &code] { code = runCommand([&] { return runInfo(*infoArgs); }); });
+    cInfo->callback([infoArgs, &g, &code] { code = runCommand([&] { return runInfo(*infoArgs, g); }); });
 }
 
 }  // namespace relume::cli

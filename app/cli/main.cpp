@@ -27,6 +27,13 @@ int main(int argc, char** argv) {
     cli::GlobalOptions global;
     app.add_option("--threads", global.threads, "worker threads (0: one per core)")->check(CLI::NonNegativeNumber);
     app.add_flag("--quiet", global.quiet, "no progress on stderr");
+    app.add_option("--device", global.device,
+                   "where GPU-capable work runs: auto (default; a hardware GPU if there is one), gpu (any GL 4.3\n"
+                   "context, software renderers included), cpu")
+        ->check(CLI::IsMember({"auto", "gpu", "cpu"}));
+    app.add_option("--gpu-memory-budget", global.gpuMemoryBudgetMiB,
+                   "GPU memory the fit may hold, MiB (default: a quarter of what the driver reports, else 512);\n"
+                   "larger meshes are processed in vertex chunks");
     app.fallthrough();
 
     cli::ExitCode code = 0;

@@ -391,7 +391,10 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
         m_momentsValid = true;
     }
     job.report(0.0, "fitting");
-    fit::FitResult r = fit::fitVertices(m_moments, options, job);
+    auto fitted = fitMoments(options, job);
+    if (!fitted) return std::unexpected(fitted.error());
+    fit::FitResult r = std::move(*fitted);
+    s->device = m_gpuFitter ? "gpu" : "cpu";
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
     s->unobserved = r.count(fit::VertexState::Unobserved);
@@ -417,7 +420,25 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
     m_moments.add(m_mesh, *s, job.threads());
     m_store.add(std::move(*s));
-    return fit::fitVertices(m_moments, {}, job);
+    return fitMoments({}, job);
+}
+
+Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options) {
+    auto fitter = fit::GpuFitter::create(context);
+    if (!fitter) return std::unexpected(fitter.error());
+    m_gpuFitter.emplace(std::move(*fitter));
+    m_gpuOptions = options;
+    return {};
+}
+
+Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, const Job& job) {
+    fit::FitResult r;
+    if (!m_gpuFitter) {
+        fit::fitVertices(m_moments, options, job, r);
+        return r;
+    }
+    if (auto st = m_gpuFitter->fit(m_moments, options, r, m_gpuOptions, job); !st) return std::unexpected(st.error());
+    return r;
 }
 
 ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& job) const {

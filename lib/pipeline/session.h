@@ -20,6 +20,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "fit/fitter.h"
+#include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
 #include "model/project.h"
@@ -62,6 +63,7 @@ struct FitSummary {
     std::size_t samples = 0;
     std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
     std::size_t sampleStoreBytes = 0;
+    std::string device = "cpu";  // where the fit ran: "cpu" | "gpu"
 };
 
 // How well a view's visible vertices are covered (METHOD.md "Coverage"): visible = facing the
@@ -166,6 +168,9 @@ public:
     // updateSamples, then the moments and the per-vertex fit of the project's model.
     Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
                                  const fit::FitOptions& options = {});
+    // Runs the per-vertex fit on this GPU context from now on (compiles its shader; the context
+    // must outlive the session and be current on the calling thread). Without it: the CPU.
+    Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
 
@@ -194,6 +199,10 @@ private:
     samples::SampleStore m_store;
     samples::Moments m_moments;   // kept between refits (its storage is reused)
     bool m_momentsValid = false;  // m_moments matches m_store and m_moments.model()
+    std::optional<fit::GpuFitter> m_gpuFitter;
+    fit::GpuFitOptions m_gpuOptions;
+    // The per-vertex fit of m_moments, on the GPU when one is in use.
+    Expected<fit::FitResult> fitMoments(const fit::FitOptions& options, const Job& job);
 };
 
 bool isFitCandidate(const model::Photo& p);

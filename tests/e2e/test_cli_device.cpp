@@ -1,0 +1,90 @@
+// `--device` end to end: the same project fitted on the CPU and on the GPU (llvmpipe in CI) gives
+// the same vertex states and control-photo PSNR; `info --device` says what each choice gives; a
+// machine without any GL context falls back (auto) or refuses (gpu), leaving the project as it was.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "cli_run.h"
+#include "support/test_support.h"
+
+using namespace relume;
+namespace fs = std::filesystem;
+using test::relumeJson;
+using test::runRelume;
+
+namespace {
+
+struct DeviceProject {
+    test::TempDir dir{"relume-cli-device"};
+    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 4, 320, 240, 12, 3, false);
+    fs::path project = dir / "sphere.relume";
+
+    DeviceProject() {
+        EXPECT_EQ(runRelume({"new", project.string(), "--mesh", files.mesh.string()}).exitCode, 0);
+        EXPECT_EQ(runRelume({"add-view", project.string(), "--camera", files.camera.string()}).exitCode, 0);
+        std::vector<std::string> args = {"add-photo", project.string(), "--view", "0", "--lp", files.lights.string()};
+        for (const auto& f : files.fitPhotoArgs()) args.push_back(f);
+        EXPECT_EQ(runRelume(args).exitCode, 0);
+        std::vector<std::string> control = {"add-photo", project.string(), "--view", "0", "--control", "--lp",
+                                            files.lights.string()};
+        for (const auto& f : files.controlPhotos) control.push_back(f.string());
+        EXPECT_EQ(runRelume(control).exitCode, 0);
+    }
+};
+
+// Hides every EGL vendor library from libglvnd for the scope: no GL context can be made.
+struct NoGl {
+    NoGl() { setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/egl_vendor.json", 1); }
+    ~NoGl() { unsetenv("__EGL_VENDOR_LIBRARY_FILENAMES"); }
+};
+
+}  // namespace
+
+TEST(CliDevice, GpuAndCpuFitsAgree) {
+    DeviceProject p;
+    auto cpu = relumeJson({"fit", p.project.string(), "--device", "cpu", "--json"});
+    auto gpu = relumeJson({"fit", p.project.string(), "--device", "gpu", "--json"});
+    EXPECT_EQ(cpu["device"], "cpu");
+    EXPECT_EQ(gpu["device"], "gpu");
+    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"}) EXPECT_EQ(cpu[key], gpu[key]) << key;
+    EXPECT_GT(gpu["fitted"].get<int>(), 800);
+    auto validateCpu = relumeJson({"validate", p.project.string(), "--device", "cpu", "--json"});
+    auto validateGpu = relumeJson({"validate", p.project.string(), "--device", "gpu", "--json"});
+    EXPECT_NEAR(validateCpu["mean_psnr_srgb"].get<double>(), validateGpu["mean_psnr_srgb"].get<double>(), 1e-3);
+    EXPECT_GT(validateGpu["mean_psnr_srgb"].get<double>(), 30.0);
+}
+
+TEST(CliDevice, InfoSaysWhatEachChoiceGives) {
+    auto gpu = relumeJson({"info", "--device", "gpu", "--json"});
+    EXPECT_EQ(gpu["device"], "gpu");
+    EXPECT_FALSE(gpu["gpu"]["renderer"].get<std::string>().empty());
+    auto cpu = relumeJson({"info", "--device", "cpu", "--json"});
+    EXPECT_EQ(cpu["device"], "cpu");
+    EXPECT_TRUE(cpu["gpu"].is_null());
+    auto automatic = relumeJson({"info", "--device", "--json"});
+    EXPECT_EQ(automatic["asked"], "auto");
+    // auto takes a hardware GPU only; on a software renderer it says why it stays on the CPU.
+    if (gpu["gpu"]["software"].get<bool>()) {
+        EXPECT_EQ(automatic["device"], "cpu");
+        EXPECT_NE(automatic["notice"].get<std::string>().find("software"), std::string::npos);
+    } else {
+        EXPECT_EQ(automatic["device"], "gpu");
+    }
+}
+
+TEST(CliDevice, WithoutAnyGlContextAutoFallsBackAndGpuIsRefused) {
+    DeviceProject p;
+    const NoGl noGl;
+    const auto fallback = runRelume({"fit", p.project.string(), "--json"});
+    ASSERT_EQ(fallback.exitCode, 0) << fallback.err;
+    EXPECT_EQ(nlohmann::json::parse(fallback.out)["device"], "cpu");
+    EXPECT_NE(fallback.err.find("relume: note: no OpenGL 4.3 context"), std::string::npos) << fallback.err;
+    EXPECT_EQ(std::count(fallback.err.begin(), fallback.err.end(), '\n'), 1) << "one line: " << fallback.err;
+
+    const auto before = test::snapshot(p.project);
+    const auto refused = runRelume({"fit", p.project.string(), "--device", "gpu"});
+    EXPECT_EQ(refused.exitCode, 1);
+    EXPECT_NE(refused.err.find("relume: error: --device gpu: no OpenGL 4.3 context"), std::string::npos) << refused.err;
+    EXPECT_EQ(test::snapshot(p.project), before);
+}
