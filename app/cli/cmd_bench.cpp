@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 #include <random>
 
 #include "calib/highlight.h"
@@ -14,6 +15,7 @@
 #include "cli_common.h"
 #include "cmd_bench_align.h"
 #include "fit/fitter.h"
+#include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "model/light.h"
 #include "pipeline/experiments.h"
@@ -117,6 +119,38 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(3);
+    // The per-vertex fit alone (moments given), on the CPU and, with a GPU device, on the GPU:
+    // the same workload in one run, and the ratio.
+    auto device = openDevice(g);
+    std::optional<fit::GpuFitter> gpuFitter;
+    if (device && device->context) {
+        auto f = fit::GpuFitter::create(*device->context);
+        if (f) gpuFitter.emplace(std::move(*f));
+        else std::cerr << "relume: warning: the GPU fit is not benchmarked: " << f.error().message << std::endl;
+    }
+    const std::string fitName = "fit_from_moments/" + sizes;
+    benchmark::RegisterBenchmark((fitName + "/cpu").c_str(),
+                                 [&, fitted](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         fit::fitVertices(*moments, {}, Job({}, nullptr, threads), *fitted);
+                                         benchmark::DoNotOptimize(fitted->coefficients.data());
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(3);
+    auto gpuFitted = std::make_shared<fit::FitResult>();
+    if (gpuFitter) {
+        fit::GpuFitOptions gpuOptions;
+        gpuOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        benchmark::RegisterBenchmark((fitName + "/gpu").c_str(),
+                                     [&, gpuFitted, gpuOptions](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             if (auto r = gpuFitter->fit(*moments, {}, *gpuFitted, gpuOptions); !r)
+                                                 st.SkipWithError(r.error().message.c_str());
+                                             benchmark::DoNotOptimize(gpuFitted->coefficients.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(3);
+    }
     benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
                                  [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {
@@ -180,7 +214,25 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                   << " MB for " << w->store.keptCount() << " samples = " << perSample << " B/sample + "
                   << perVertex << " B/vertex (bit index for " << photos << " photos); moments "
                   << memory["moment_bytes_per_vertex"].get<std::size_t>() << " B/vertex\n";
-    return {{"runs", reporter.records}, {"memory", memory}, {"threads", threads}};
+    json gpu = nullptr;
+    if (gpuFitter) {
+        double cpuSeconds = 0, gpuSeconds = 0;
+        for (const auto& r : reporter.records) {
+            const std::string name = r["name"];  // Google Benchmark appends "/iterations:N"
+            if (name.starts_with(fitName + "/cpu")) cpuSeconds = r["seconds"].get<double>();
+            if (name.starts_with(fitName + "/gpu")) gpuSeconds = r["seconds"].get<double>();
+        }
+        gpu = {{"device", device->description}, {"fit_cpu_seconds", cpuSeconds}, {"fit_gpu_seconds", gpuSeconds},
+               {"fit_speedup", gpuSeconds > 0 ? cpuSeconds / gpuSeconds : 0.0}};
+        if (!a.json)
+            std::cout << std::fixed << std::setprecision(2) << "fit from moments: CPU " << cpuSeconds * 1e3 << " ms, GPU "
+                      << gpuSeconds * 1e3 << " ms (" << device->description << "): GPU " << cpuSeconds / gpuSeconds
+                      << "× the CPU's speed\n";
+    } else if (!a.json) {
+        std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
+                  << "); `relume bench --only speed --device gpu` measures one\n";
+    }
+    return {{"runs", reporter.records}, {"memory", memory}, {"threads", threads}, {"gpu", gpu}};
 }
 
 json experimentJson(const pipeline::ExperimentResult& r) {
