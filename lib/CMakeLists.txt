@@ -46,7 +46,8 @@ relume_module(gpu
 
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
-  DEPS relume::raster relume::io opencv_core)
+          samples/gpu_moments.cpp
+  DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib
   SOURCES calib/sphere_outline.cpp calib/highlight.cpp calib/sphere_light.cpp

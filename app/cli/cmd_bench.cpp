@@ -19,6 +19,7 @@
 #include "io/mesh_io.h"
 #include "model/light.h"
 #include "pipeline/experiments.h"
+#include "samples/gpu_moments.h"
 #include "samples/moments.h"
 #include "samples/projection.h"
 #include "synth/acquisition.h"
@@ -123,10 +124,16 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     // the same workload in one run, and the ratio.
     auto device = openDevice(g);
     std::optional<fit::GpuFitter> gpuFitter;
+    std::optional<samples::GpuMoments> gpuMoments;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
-        if (f) gpuFitter.emplace(std::move(*f));
-        else std::cerr << "relume: warning: the GPU fit is not benchmarked: " << f.error().message << std::endl;
+        auto m = samples::GpuMoments::create(*device->context);
+        if (f && m) {
+            gpuFitter.emplace(std::move(*f));
+            gpuMoments.emplace(std::move(*m));
+        } else {
+            std::cerr << "relume: warning: the GPU is not benchmarked: " << (f ? m.error() : f.error()).message << std::endl;
+        }
     }
     const std::string fitName = "fit_from_moments/" + sizes;
     benchmark::RegisterBenchmark((fitName + "/cpu").c_str(),
@@ -138,9 +145,24 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(3);
     auto gpuFitted = std::make_shared<fit::FitResult>();
+    const std::string refitName = "full_refit/" + sizes + "/" + std::to_string(photos) + "photos";
     if (gpuFitter) {
         fit::GpuFitOptions gpuOptions;
         gpuOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        samples::GpuMomentsOptions momentOptions;
+        momentOptions.memoryBudget = gpuOptions.memoryBudget;
+        auto gpuRebuilt = std::make_shared<samples::Moments>();
+        benchmark::RegisterBenchmark((refitName + "/gpu").c_str(),
+                                     [&, gpuFitted, gpuRebuilt, gpuOptions, momentOptions](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             if (auto r = gpuMoments->build(model, w->mesh, w->store, *gpuRebuilt, momentOptions); !r)
+                                                 st.SkipWithError(r.error().message.c_str());
+                                             if (auto r = gpuFitter->fit(*gpuRebuilt, {}, *gpuFitted, gpuOptions); !r)
+                                                 st.SkipWithError(r.error().message.c_str());
+                                             benchmark::DoNotOptimize(gpuFitted->coefficients.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(3);
         benchmark::RegisterBenchmark((fitName + "/gpu").c_str(),
                                      [&, gpuFitted, gpuOptions](benchmark::State& st) {
                                          for (auto _ : st) {
@@ -216,18 +238,28 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                   << memory["moment_bytes_per_vertex"].get<std::size_t>() << " B/vertex\n";
     json gpu = nullptr;
     if (gpuFitter) {
-        double cpuSeconds = 0, gpuSeconds = 0;
-        for (const auto& r : reporter.records) {
-            const std::string name = r["name"];  // Google Benchmark appends "/iterations:N"
-            if (name.starts_with(fitName + "/cpu")) cpuSeconds = r["seconds"].get<double>();
-            if (name.starts_with(fitName + "/gpu")) gpuSeconds = r["seconds"].get<double>();
-        }
-        gpu = {{"device", device->description}, {"fit_cpu_seconds", cpuSeconds}, {"fit_gpu_seconds", gpuSeconds},
-               {"fit_speedup", gpuSeconds > 0 ? cpuSeconds / gpuSeconds : 0.0}};
+        // Google Benchmark appends "/iterations:N" to the names.
+        auto seconds = [&](const std::string& prefix, bool gpuRun) {
+            for (const auto& r : reporter.records) {
+                const std::string name = r["name"];
+                if (name.starts_with(prefix) && (name.find("/gpu") != std::string::npos) == gpuRun)
+                    return r["seconds"].get<double>();
+            }
+            return 0.0;
+        };
+        const double fitCpu = seconds(fitName, false), fitGpu = seconds(fitName, true);
+        const double refitCpu = seconds(refitName, false), refitGpu = seconds(refitName, true);
+        gpu = {{"device", device->description},
+               {"fit_cpu_seconds", fitCpu}, {"fit_gpu_seconds", fitGpu},
+               {"fit_speedup", fitGpu > 0 ? fitCpu / fitGpu : 0.0},
+               {"full_refit_cpu_seconds", refitCpu}, {"full_refit_gpu_seconds", refitGpu},
+               {"full_refit_speedup", refitGpu > 0 ? refitCpu / refitGpu : 0.0}};
         if (!a.json)
-            std::cout << std::fixed << std::setprecision(2) << "fit from moments: CPU " << cpuSeconds * 1e3 << " ms, GPU "
-                      << gpuSeconds * 1e3 << " ms (" << device->description << "): GPU " << cpuSeconds / gpuSeconds
-                      << "× the CPU's speed\n";
+            std::cout << std::fixed << std::setprecision(2) << "on " << device->description << ":\n"
+                      << "  fit from moments: CPU " << fitCpu * 1e3 << " ms, GPU " << fitGpu * 1e3 << " ms, GPU "
+                      << fitCpu / fitGpu << "× the CPU's speed\n"
+                      << "  full refit (moments + fit): CPU " << refitCpu * 1e3 << " ms, GPU " << refitGpu * 1e3
+                      << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n";
     } else if (!a.json) {
         std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
                   << "); `relume bench --only speed --device gpu` measures one\n";

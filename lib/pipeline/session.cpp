@@ -386,10 +386,7 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
                                       const fit::FitOptions& options) {
     auto s = updateSamples(job);
     if (!s) return std::unexpected(s.error());
-    if (!m_momentsValid || m_moments.model() != m_project.settings.model) {
-        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
-        m_momentsValid = true;
-    }
+    if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     job.report(0.0, "fitting");
     auto fitted = fitMoments(options, job);
     if (!fitted) return std::unexpected(fitted.error());
@@ -410,10 +407,7 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     if (p->role != model::PhotoRole::Fit)
         return fail("photo " + std::to_string(photoId) + " is a " + model::roleName(p->role) +
                     " photo; only fit photos enter the fit");
-    if (!m_momentsValid || m_moments.model() != m_project.settings.model) {
-        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
-        m_momentsValid = true;
-    }
+    if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     bool fromCache = false;
     auto s = samplesFor(*p, job, &fromCache);
     if (!s) return std::unexpected(s.error());
@@ -426,8 +420,24 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
 Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options) {
     auto fitter = fit::GpuFitter::create(context);
     if (!fitter) return std::unexpected(fitter.error());
+    auto moments = samples::GpuMoments::create(context);
+    if (!moments) return std::unexpected(moments.error());
     m_gpuFitter.emplace(std::move(*fitter));
+    m_gpuMoments.emplace(std::move(*moments));
     m_gpuOptions = options;
+    return {};
+}
+
+Status Session::refreshMoments(const Job& job) {
+    if (m_momentsValid && m_moments.model() == m_project.settings.model) return {};
+    if (m_gpuMoments) {
+        samples::GpuMomentsOptions o;
+        o.memoryBudget = m_gpuOptions.memoryBudget;
+        if (auto st = m_gpuMoments->build(m_project.settings.model, m_mesh, m_store, m_moments, o, job); !st) return st;
+    } else {
+        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
+    }
+    m_momentsValid = true;
     return {};
 }
 

@@ -25,6 +25,7 @@
 #include "io/point_pairs.h"
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
+#include "samples/gpu_moments.h"
 #include "samples/moments.h"
 #include "samples/projection.h"
 #include "samples/sample_store.h"
@@ -168,8 +169,9 @@ public:
     // updateSamples, then the moments and the per-vertex fit of the project's model.
     Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
                                  const fit::FitOptions& options = {});
-    // Runs the per-vertex fit on this GPU context from now on (compiles its shader; the context
-    // must outlive the session and be current on the calling thread). Without it: the CPU.
+    // Runs full rebuilds of the moments and the per-vertex fit on this GPU context from now on
+    // (compiles the shaders; the context must outlive the session and be current on the calling
+    // thread). Without it: the CPU.
     Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
@@ -200,7 +202,10 @@ private:
     samples::Moments m_moments;   // kept between refits (its storage is reused)
     bool m_momentsValid = false;  // m_moments matches m_store and m_moments.model()
     std::optional<fit::GpuFitter> m_gpuFitter;
+    std::optional<samples::GpuMoments> m_gpuMoments;
     fit::GpuFitOptions m_gpuOptions;
+    // m_moments rebuilt from the store if stale, on the GPU when one is in use.
+    Status refreshMoments(const Job& job);
     // The per-vertex fit of m_moments, on the GPU when one is in use.
     Expected<fit::FitResult> fitMoments(const fit::FitOptions& options, const Job& job);
 };

@@ -12,12 +12,21 @@ Moments::Moments(model::ReflectanceModel model, std::size_t vertexCount)
 
 namespace {
 
+// Float arithmetic spelled out operation by operation, which the GPU twin
+// (shaders/accumulate_moments.comp) repeats with `precise`: both then round alike.
+inline float dot3(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return (a.x() * b.x() + a.y() * b.y()) + a.z() * b.z();
+}
+
 // V = 2 (N·E) N − E, the eye vector reflected about the normal: x = R·E = L·V for every light,
 // so V is computed once per vertex and camera centre and each sample costs two dot products.
 inline Eigen::Vector3f reflectedEye(const Eigen::Vector3f& p, const Eigen::Vector3f& n,
                                     const Eigen::Vector3f& center) {
-    const Eigen::Vector3f e = (center - p).normalized();
-    return 2.0f * n.dot(e) * n - e;
+    const Eigen::Vector3f d = center - p;
+    const float length = std::sqrt(dot3(d, d));
+    const Eigen::Vector3f e(d.x() / length, d.y() / length, d.z() / length);
+    const float twice = 2.0f * dot3(n, e);
+    return {twice * n.x() - e.x(), twice * n.y() - e.y(), twice * n.z() - e.z()};
 }
 
 // The 19 sums of one vertex while its samples stream past; added to the store once. Kept in
@@ -100,7 +109,7 @@ void buildRange(const model::Mesh& mesh, const PhotoGroups& groups, bool cosine,
                     const std::size_t v = (w << 6) + static_cast<std::size_t>(std::countr_zero(word));
                     word &= word - 1;
                     const std::size_t i = v - block;
-                    acc[i].add(photo.light.dot(refl[i]), mesh.normals[v].dot(photo.light), photo.rgb[index++],
+                    acc[i].add(dot3(photo.light, refl[i]), dot3(mesh.normals[v], photo.light), photo.rgb[index++],
                                cosine, +1.0);
                 }
             }
@@ -120,7 +129,7 @@ void Moments::accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
         const Eigen::Vector3f& n = mesh.normals[v];
         Accumulator a;
-        a.add(l.dot(reflectedEye(mesh.positions[v], n, c)), n.dot(l), rgb[i], cosine, sign);
+        a.add(dot3(l, reflectedEye(mesh.positions[v], n, c)), dot3(n, l), rgb[i], cosine, sign);
         a.addTo(m_moments[v], m_counts[v]);
     });
 }
@@ -135,6 +144,35 @@ void Moments::subtract(const model::Mesh& mesh, const PhotoSamples& photo, int t
     parallelRanges(
         m_moments.size(), threads,
         [&](std::size_t b, std::size_t e) { accumulate(mesh, photo, b, e, -1.0); }, 64);
+}
+
+std::vector<Eigen::Vector3f> cameraCenterGroups(const SampleStore& store, std::vector<std::uint32_t>& groupOf) {
+    const auto& photos = store.photos();
+    std::vector<Eigen::Vector3f> centers;
+    groupOf.assign(photos.size(), 0);
+    for (std::size_t p = 0; p < photos.size(); ++p) {
+        std::uint32_t g = 0;
+        while (g < centers.size() && centers[g] != photos[p].cameraCenter()) ++g;
+        if (g == centers.size()) centers.push_back(photos[p].cameraCenter());
+        groupOf[p] = g;
+    }
+    return centers;
+}
+
+std::vector<std::size_t> accumulationOrder(const SampleStore& store) {
+    std::vector<std::uint32_t> groupOf;
+    const auto centers = cameraCenterGroups(store, groupOf);
+    std::vector<std::size_t> order;
+    for (std::uint32_t g = 0; g < centers.size(); ++g)
+        for (std::size_t p = 0; p < groupOf.size(); ++p)
+            if (groupOf[p] == g) order.push_back(p);
+    return order;
+}
+
+void Moments::resize(model::ReflectanceModel model, std::size_t vertexCount) {
+    m_model = model;
+    m_moments.resize(vertexCount);
+    m_counts.resize(vertexCount);
 }
 
 Moments Moments::build(model::ReflectanceModel model, const model::Mesh& mesh,
@@ -154,19 +192,11 @@ void Moments::rebuild(model::ReflectanceModel model, const model::Mesh& mesh, co
     const bool cosine = model == model::ReflectanceModel::CosCubic;
     // Photos grouped by camera centre (the photos of a view share it): V once per vertex and group.
     PhotoGroups groups;
-    std::vector<std::uint32_t> groupOf(photos.size());
-    for (std::size_t p = 0; p < photos.size(); ++p) {
-        std::uint32_t g = 0;
-        while (g < groups.centers.size() && groups.centers[g] != photos[p].cameraCenter()) ++g;
-        if (g == groups.centers.size()) groups.centers.push_back(photos[p].cameraCenter());
-        groupOf[p] = g;
-    }
-    for (std::uint32_t g = 0; g < groups.centers.size(); ++g)
-        for (std::size_t p = 0; p < photos.size(); ++p) {
-            if (groupOf[p] != g) continue;
-            groups.photos.push_back(
-                {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), g});
-        }
+    std::vector<std::uint32_t> groupOf;
+    groups.centers = cameraCenterGroups(store, groupOf);
+    for (std::size_t p : accumulationOrder(store))
+        groups.photos.push_back(
+            {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), groupOf[p]});
     parallelRanges(
         m_moments.size(), threads,
         [&](std::size_t begin, std::size_t end) {

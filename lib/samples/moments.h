@@ -38,6 +38,10 @@ public:
     void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
 
     model::ReflectanceModel model() const { return m_model; }
+    // For the GPU twin, which computes the sums elsewhere: sized storage to write into.
+    void resize(model::ReflectanceModel model, std::size_t vertexCount);
+    VertexMoments* data() { return m_moments.data(); }
+    std::uint32_t* countData() { return m_counts.data(); }
     std::size_t vertexCount() const { return m_moments.size(); }
     const VertexMoments& operator[](std::size_t v) const { return m_moments[v]; }
     std::uint32_t sampleCount(std::size_t v) const { return m_counts[v]; }
@@ -51,6 +55,12 @@ private:
     std::vector<VertexMoments> m_moments;
     std::vector<std::uint32_t> m_counts;
 };
+
+// The order in which a full rebuild adds the store's photos (grouped by camera centre, then in
+// store order), which the GPU twin follows so that both sum in the same order.
+std::vector<std::size_t> accumulationOrder(const SampleStore& store);
+// The photos' distinct camera centres in that order, and each photo's index among them.
+std::vector<Eigen::Vector3f> cameraCenterGroups(const SampleStore& store, std::vector<std::uint32_t>& groupOf);
 
 // Calls fn(vertex, sampleIndex) for every vertex in [begin, end) that the photo kept.
 template <class Fn>

@@ -1,0 +1,21 @@
+#pragma once
+// Synthetic samples for the GPU twins' tests: photos of an icosphere from cameras and lights
+// around it, whose sample counts per vertex range from none to every photo.
+#include "fit/fitter.h"
+#include "model/mesh.h"
+#include "samples/sample_store.h"
+
+namespace relume::test {
+
+struct SampleScene {
+    model::Mesh mesh;
+    samples::SampleStore store;
+};
+
+// `centres` distinct camera centres, cycled over the photos (a view each).
+SampleScene makeSampleScene(int photos, unsigned seed, int centres = 1);
+
+// Same degree and state for every vertex, coefficients within 1e-4 relative (the GPU engine's rule).
+void expectSameFit(const fit::FitResult& cpu, const fit::FitResult& gpu);
+
+}  // namespace relume::test
