@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
                    "context, software renderers included), cpu")
         ->check(CLI::IsMember({"auto", "gpu", "cpu"}));
     app.add_option("--gpu-memory-budget", global.gpuMemoryBudgetMiB,
-                   "GPU memory the fit may hold, MiB (default: a quarter of what the driver reports, else 512);\n"
-                   "larger meshes are processed in vertex chunks");
+                   "GPU memory a GPU stage (moments, fit) may hold at once, MiB (default: a quarter of what the\n"
+                   "driver reports, else 512); larger meshes are processed in vertex chunks");
     app.fallthrough();
 
     cli::ExitCode code = 0;
