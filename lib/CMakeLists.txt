@@ -60,6 +60,11 @@ relume_module(fit
   DEPS relume::samples relume::gpu
   PRIVATE_DEPS PkgConfig::EPOXY)
 
+# The next light: votes over the largest angular gaps, scored by simulated shadow maps.
+relume_module(suggest
+  SOURCES suggest/next_light.cpp
+  DEPS relume::samples relume::raster)
+
 relume_module(render
   SOURCES render/relight_renderer.cpp render/error_map.cpp
   DEPS relume::fit relume::raster opencv_core
@@ -80,5 +85,5 @@ relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
           pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
           pipeline/alignment.cpp pipeline/align_experiments.cpp
-          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp
-  DEPS relume::render relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)
+          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
+  DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)

@@ -14,7 +14,7 @@ add_executable(test_unit
   unit/test_project_file.cpp unit/test_mesh_io.cpp unit/test_image_io.cpp
   unit/test_raster.cpp unit/test_sample_store.cpp unit/test_fitter.cpp
   unit/test_projection.cpp unit/test_render.cpp unit/test_session.cpp
-  unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp)
+  unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp unit/test_next_light.cpp)
 target_link_libraries(test_unit PRIVATE relume_test_support OpenMeshCore opencv_imgcodecs GTest::gtest_main relume_warnings)
 gtest_discover_tests(test_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -45,3 +45,4 @@ include(unit/color_tests.cmake)
 include(e2e/color_cli_tests.cmake)
 include(gl/gpu_tests.cmake)
 include(e2e/device_cli_tests.cmake)
+include(e2e/suggest_cli_tests.cmake)

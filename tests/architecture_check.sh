@@ -28,9 +28,10 @@ declare -A allowed=(
     [samples]="base model io raster gpu"
     [gpu]="base"
     [fit]="base model io raster samples gpu"
+    [suggest]="base model io raster samples gpu"
     [render]="base model io raster samples fit gpu"
     [synth]="base model io raster samples calib gpu"
-    [pipeline]="base model io raster samples fit render relief synth calib align gpu"
+    [pipeline]="base model io raster samples fit render relief synth calib align gpu suggest"
 )
 for module in "${!allowed[@]}"; do
     for used in $(grep -rhoE '#include "[a-z_]+/' "$root/lib/$module" | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do

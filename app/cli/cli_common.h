@@ -52,6 +52,7 @@ void addLightCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code
 void addCameraCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addAlignCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addColorCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addSuggestCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addDemoCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addBenchCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 

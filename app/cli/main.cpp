@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
     cli::addAlignCommand(app, global, code);
     cli::addColorCommand(app, global, code);
     cli::addFitCommands(app, global, code);
+    cli::addSuggestCommand(app, global, code);
     cli::addDemoCommand(app, global, code);
     cli::addBenchCommand(app, global, code);
 

@@ -29,6 +29,7 @@
 #include "samples/moments.h"
 #include "samples/projection.h"
 #include "samples/sample_store.h"
+#include "suggest/next_light.h"
 
 namespace relume::pipeline {
 
@@ -109,6 +110,18 @@ struct ViewColorRequest {
     std::optional<bool> maskChart;
 };
 
+// The next light for a view: voted and simulated, or the best of candidate directions (.lp).
+struct SuggestRequest {
+    std::optional<std::filesystem::path> candidates;  // rank these (lp frame of the view)
+    bool excludeUsed = false;                          // leave out candidates within 1° of a photo's light
+    suggest::SuggestOptions options;
+};
+
+struct SuggestReport {
+    suggest::SuggestResult result;
+    std::vector<std::string> notes;
+};
+
 class Session {
 public:
     // Creates the project folder (must not exist or be empty) with a copy of the mesh.
@@ -175,6 +188,10 @@ public:
     Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
+
+    // The next light for the view (README "Next light"); brings the samples up to date first and
+    // changes nothing in the project.
+    Expected<SuggestReport> suggestLight(int view, const SuggestRequest& request, const Job& job = Job::quiet());
 
     // Coverage of one view by all samples so far (every view's photos count).
     ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet()) const;

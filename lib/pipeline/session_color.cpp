@@ -55,7 +55,11 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
     // A separate chart photo is kept in the project, so the correction can be checked later.
     fs::path copied;
     if (chartPhoto == 0) {
-        const fs::path relative = fs::path("charts") / ("view" + std::to_string(view) + "_" + chartPath.filename().string());
+        // A fresh name: an earlier correction's chart copy is never overwritten.
+        const std::string stem = "view" + std::to_string(view) + "_" + chartPath.stem().string();
+        fs::path relative = fs::path("charts") / (stem + chartPath.extension().string());
+        for (int k = 2; fs::exists(m_folder / relative); ++k)
+            relative = fs::path("charts") / (stem + "_" + std::to_string(k) + chartPath.extension().string());
         copied = m_folder / relative;
         std::error_code ec;
         fs::create_directories(copied.parent_path(), ec);
@@ -70,9 +74,8 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
     m_project.views[view].color = correction;
     if (auto st = save(); !st) {
         m_project.views[view].color = before;
-        // Only remove a copy that no previous correction still names.
         std::error_code ec;
-        if (!copied.empty() && !(before && m_folder / before->chartFile == copied)) fs::remove(copied, ec);
+        if (!copied.empty()) fs::remove(copied, ec);
         return std::unexpected(st.error());
     }
     dropSamplesOfView(view);

@@ -1,0 +1,52 @@
+// Session: the next light for a view (README "Next light").
+#include "io/lp_file.h"
+#include "model/light.h"
+#include "pipeline/session.h"
+
+namespace relume::pipeline {
+namespace fs = std::filesystem;
+
+Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& request, const Job& job) {
+    if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
+    const model::Camera& camera = m_project.views[view].camera;
+    SuggestReport report;
+    std::optional<std::vector<suggest::Candidate>> candidates;
+    if (request.candidates) {
+        auto lp = io::readLp(*request.candidates);
+        if (!lp) return fail("--candidates: " + lp.error().message);
+        candidates.emplace();
+        for (std::size_t i = 0; i < lp->entries.size(); ++i) {
+            const Eigen::Vector3d world = model::lpToWorld(lp->entries[i].light, camera);
+            bool used = false;
+            for (const auto& p : m_project.photos)
+                if (p.light && p.light->dot(world) > std::cos(1.0 * std::numbers::pi / 180.0)) used = true;
+            if (request.excludeUsed && used) continue;
+            candidates->push_back({world, lp->entries[i].baseName, static_cast<int>(i)});
+        }
+        if (candidates->empty())
+            return fail("--candidates: every direction of " + request.candidates->string() +
+                        " was already used (drop --exclude-used, or give other candidates)");
+    }
+    auto samples = updateSamples(job);
+    if (!samples) return std::unexpected(samples.error());
+    if (m_store.keptCount() == 0 && !candidates) {
+        // Nothing measured yet: every gap is the whole range. A first set spread around the view.
+        report.notes.push_back("no photo with samples yet: a first set of five lights at 45° elevation around the "
+                               "view, ranked by how much of the view they light");
+        candidates.emplace();
+        for (int k = 0; k < 5; ++k) {
+            const double azimuth = 2.0 * std::numbers::pi * k / 5.0, elevation = std::numbers::pi / 4;
+            const Eigen::Vector3d lp(std::cos(azimuth) * std::cos(elevation), std::sin(azimuth) * std::cos(elevation),
+                                     std::sin(elevation));
+            candidates->push_back({model::lpToWorld(lp, camera), "first set " + std::to_string(k + 1), -1});
+        }
+    }
+    suggest::SuggestOptions options = request.options;
+    options.depthMapSize = std::min(options.depthMapSize, m_project.settings.depthMapSize);
+    auto result = suggest::suggestLights(m_mesh, m_store, camera, options, candidates, job);
+    if (!result) return std::unexpected(result.error());
+    report.result = std::move(*result);
+    return report;
+}
+
+}  // namespace relume::pipeline

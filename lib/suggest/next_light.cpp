@@ -1,0 +1,186 @@
+#include "suggest/next_light.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "base/parallel.h"
+#include "model/light.h"
+#include "raster/views.h"
+
+namespace relume::suggest {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// The visible vertices with their sorted sample angles θ (CSR), their eye vectors and θ_max.
+struct ViewSamples {
+    std::vector<std::uint32_t> vertices;
+    std::vector<Eigen::Vector3f> eyes;
+    std::vector<float> thetaMax;
+    std::vector<std::uint32_t> offsets;  // vertices.size() + 1
+    std::vector<float> angles;
+};
+
+ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
+                          const SuggestOptions& o, const Job& job) {
+    const raster::CameraDepthMap depth(mesh, view, o.depthMapSize, job.threads());
+    const Eigen::Vector3f center = view.center().cast<float>();
+    ViewSamples s;
+    s.offsets.push_back(0);
+    std::vector<float> angles;
+    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+        const Eigen::Vector3f& p = mesh.positions[v];
+        const Eigen::Vector3f& n = mesh.normals[v];
+        const Eigen::Vector3f e = (center - p).normalized();
+        const float ne = n.dot(e);
+        if (!(ne > o.minCosView)) continue;
+        const auto pix = view.project(p.cast<double>());
+        if (!pix || pix->x() < 0 || pix->y() < 0 || pix->x() >= view.width || pix->y() >= view.height) continue;
+        if (!depth.visible(p, n)) continue;
+        const float thetaMax = std::acos(std::min(ne, 1.0f)) + static_cast<float>(o.margin);
+        angles.clear();
+        for (const auto& photo : store.photos()) {
+            if (!photo.has(v)) continue;
+            const Eigen::Vector3f ep = (photo.cameraCenter() - p).normalized();
+            const float x = samples::reflectedDotEye(n, photo.light(), ep);
+            angles.push_back(std::min(std::acos(std::clamp(x, -1.0f, 1.0f)), thetaMax));
+        }
+        std::sort(angles.begin(), angles.end());
+        s.vertices.push_back(v);
+        s.eyes.push_back(e);
+        s.thetaMax.push_back(thetaMax);
+        s.angles.insert(s.angles.end(), angles.begin(), angles.end());
+        s.offsets.push_back(static_cast<std::uint32_t>(s.angles.size()));
+    }
+    return s;
+}
+
+// The light that would fill the middle α of the gap: E rotated by α towards N is R*, reflected
+// about N it is L*. When E ∥ N any axis perpendicular to N serves: the one from N × x (or N × y).
+Eigen::Vector3f wantedLight(const Eigen::Vector3f& e, const Eigen::Vector3f& n, float alpha) {
+    Eigen::Vector3f axis = e.cross(n);
+    if (axis.norm() < 1e-6f) {
+        axis = n.cross(Eigen::Vector3f::UnitX());
+        if (axis.norm() < 1e-3f) axis = n.cross(Eigen::Vector3f::UnitY());
+    }
+    const Eigen::Vector3f r = Eigen::AngleAxisf(alpha, axis.normalized()) * e;
+    return (2.0f * n.dot(r) * n - r).normalized();
+}
+
+// The largest gap of vertex k (anchors 0 and θ_max) and its middle.
+std::pair<float, float> largestGap(const ViewSamples& s, std::size_t k) {
+    float previous = 0, gap = 0, middle = 0;
+    auto consider = [&](float a) {
+        if (a - previous > gap) {
+            gap = a - previous;
+            middle = 0.5f * (a + previous);
+        }
+        previous = a;
+    };
+    for (std::uint32_t i = s.offsets[k]; i < s.offsets[k + 1]; ++i) consider(s.angles[i]);
+    consider(s.thetaMax[k]);
+    return {gap, middle};
+}
+
+ScoredLight score(const model::Mesh& mesh, const ViewSamples& s, const Candidate& c, const SuggestOptions& o,
+                  int threads) {
+    ScoredLight out;
+    out.light = c;
+    const Eigen::Vector3f l = c.world.cast<float>();
+    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
+    std::vector<double> partial(s.vertices.size(), 0.0);
+    std::vector<std::uint8_t> lit(s.vertices.size(), 0);
+    parallelRanges(s.vertices.size(), threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end; ++k) {
+            const std::uint32_t v = s.vertices[k];
+            const Eigen::Vector3f& n = mesh.normals[v];
+            if (!(n.dot(l) > o.minCosLight) || !shadow.unoccluded(mesh.positions[v], n)) continue;
+            const float x = samples::reflectedDotEye(n, l, s.eyes[k]);
+            const float theta = std::min(std::acos(std::clamp(x, -1.0f, 1.0f)), s.thetaMax[k]);
+            // Distance to the closest existing sample; a vertex without one gains its whole range.
+            float closest = s.thetaMax[k];
+            const float* first = s.angles.data() + s.offsets[k];
+            const float* last = s.angles.data() + s.offsets[k + 1];
+            const float* above = std::lower_bound(first, last, theta);  // angles are sorted
+            if (above != last) closest = std::min(closest, *above - theta);
+            if (above != first) closest = std::min(closest, theta - *(above - 1));
+            partial[k] = closest;
+            lit[k] = 1;
+        }
+    });
+    for (std::size_t k = 0; k < partial.size(); ++k) {
+        out.score += partial[k];
+        out.lit += lit[k];
+    }
+    out.meanGainDeg = s.vertices.empty() ? 0.0 : out.score / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
+    return out;
+}
+
+}  // namespace
+
+Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
+                                      const model::Camera& view, const SuggestOptions& o,
+                                      const std::optional<std::vector<Candidate>>& candidates, const Job& job) {
+    job.report(0.0, "gathering the view's samples");
+    const ViewSamples s = gatherSamples(mesh, store, view, o, job);
+    if (s.vertices.empty())
+        return fail("no vertex of the mesh is visible from the view (check its camera: `relume align`)");
+    SuggestResult result;
+    result.visible = s.vertices.size();
+
+    std::vector<Candidate> toScore;
+    std::vector<double> binVotes;
+    if (candidates) {
+        if (candidates->empty()) return fail("no candidate direction to rank");
+        toScore = *candidates;
+        double gapSum = 0;
+        for (std::size_t k = 0; k < s.vertices.size(); ++k) gapSum += largestGap(s, k).first;
+        result.meanGapDeg = gapSum / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
+    } else {
+        // Votes, binned over azimuth and polar angle in the view's lp frame.
+        const int bins = o.azimuthBins * o.polarBins;
+        std::vector<double> weight(bins, 0.0);
+        std::vector<Eigen::Vector3d> sum(bins, Eigen::Vector3d::Zero());
+        double gapSum = 0;
+        for (std::size_t k = 0; k < s.vertices.size(); ++k) {
+            const auto [gap, alpha] = largestGap(s, k);
+            gapSum += gap;
+            if (!(gap > 0)) continue;
+            const Eigen::Vector3f lw = wantedLight(s.eyes[k], mesh.normals[s.vertices[k]], alpha);
+            const Eigen::Vector3d lp = model::worldToLp(lw.cast<double>(), view);
+            double azimuth = std::atan2(lp.y(), lp.x());
+            if (azimuth < 0) azimuth += 2 * kPi;
+            const double polar = std::acos(std::clamp(lp.z(), -1.0, 1.0));
+            const int a = std::min(o.azimuthBins - 1, static_cast<int>(azimuth / (2 * kPi) * o.azimuthBins));
+            const int p = std::min(o.polarBins - 1, static_cast<int>(polar / kPi * o.polarBins));
+            const double w = 0.5 * gap;
+            weight[p * o.azimuthBins + a] += w;
+            sum[p * o.azimuthBins + a] += w * lw.cast<double>();
+        }
+        result.meanGapDeg = gapSum / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
+        std::vector<int> order(bins);
+        for (int i = 0; i < bins; ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](int x, int y) { return weight[x] > weight[y]; });
+        for (int i = 0; i < std::min(o.representatives, bins); ++i) {
+            const int b = order[i];
+            if (!(weight[b] > 0) || sum[b].norm() < 1e-12) break;
+            toScore.push_back({sum[b].normalized(), "", -1});
+            binVotes.push_back(weight[b]);
+        }
+        if (toScore.empty()) return fail("no vertex of the view has an angular gap left to fill");
+    }
+    for (std::size_t i = 0; i < toScore.size(); ++i) {
+        job.checkCancelled();
+        job.report(0.1 + 0.9 * static_cast<double>(i) / toScore.size(), "simulating candidate lights");
+        ScoredLight sl = score(mesh, s, toScore[i], o, job.threads());
+        if (i < binVotes.size()) sl.votes = binVotes[i];
+        result.ranked.push_back(std::move(sl));
+    }
+    std::stable_sort(result.ranked.begin(), result.ranked.end(),
+                     [](const ScoredLight& a, const ScoredLight& b) { return a.score > b.score; });
+    job.report(1.0, "simulating candidate lights");
+    return result;
+}
+
+}  // namespace relume::suggest

@@ -1,0 +1,59 @@
+#pragma once
+// The next light (METHOD.md "Coverage and the next light", paper 4.2). Every vertex visible from
+// the view votes, with weight gap / 2, for the light L* that would fill the middle of its largest
+// angular gap; votes are binned 36 × 36 over azimuth and polar angle in the view's camera frame;
+// the 10 heaviest bins' mean directions are then scored by simulating each: its shadow map, and for
+// every visible vertex it lights, how far (in θ) the sample it would give lies from the vertex's
+// closest existing sample. With candidates (a dome), the candidates are scored instead.
+// Samples of every view's photos count. Directions are world-frame unit vectors towards the light.
+#include <Eigen/Core>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "base/error.h"
+#include "base/job.h"
+#include "model/camera.h"
+#include "model/mesh.h"
+#include "samples/sample_store.h"
+
+namespace relume::suggest {
+
+struct SuggestOptions {
+    double margin = std::numbers::pi / 4;  // anchor θ_max = ∠(E, N) + margin
+    int azimuthBins = 36, polarBins = 36;
+    int representatives = 10;  // heaviest bins scored by simulation
+    int shadowMapSize = 1024;
+    int depthMapSize = 1024;
+    double minCosLight = 0.05;  // a simulated sample needs N·L above this (as the projection)
+    double minCosView = 0.2;    // a vertex votes and scores only when N·E is above this
+};
+
+struct Candidate {
+    Eigen::Vector3d world;  // unit
+    std::string name;       // for candidates from a file: its entry's name
+    int index = -1;         // in the candidates given; −1 for a voted bin
+};
+
+struct ScoredLight {
+    Candidate light;
+    double score = 0;      // Σ over lit visible vertices of the θ distance to their closest sample, radians
+    double meanGainDeg = 0;  // score / visible vertices, degrees: the expected gain per vertex
+    std::size_t lit = 0;     // visible vertices it lights
+    double votes = 0;        // vote weight of its bin (voted bins only)
+};
+
+struct SuggestResult {
+    std::vector<ScoredLight> ranked;  // best first
+    std::size_t visible = 0;          // vertices of the view that vote and score
+    double meanGapDeg = 0;            // mean largest gap of those vertices
+};
+
+// view: the view's camera. candidates: score these instead of the voted bins.
+Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
+                                      const model::Camera& view, const SuggestOptions& options = {},
+                                      const std::optional<std::vector<Candidate>>& candidates = std::nullopt,
+                                      const Job& job = Job::quiet());
+
+}  // namespace relume::suggest

@@ -1,0 +1,95 @@
+// `relume suggest` end to end: its JSON list, candidates from an .lp file (names, indices,
+// --exclude-used), a view without photos (a first set, said so), and that the project is unchanged.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "cli_run.h"
+#include "support/test_support.h"
+
+using namespace relume;
+namespace fs = std::filesystem;
+using test::relumeJson;
+using test::runRelume;
+
+namespace {
+
+struct SuggestProject {
+    test::TempDir dir{"relume-cli-suggest"};
+    test::SphereAcquisition files = test::writeSphereAcquisition(dir.path(), 3, 320, 240, 6, 0, false);
+    fs::path project = dir / "sphere.relume";
+
+    SuggestProject() {
+        EXPECT_EQ(runRelume({"new", project.string(), "--mesh", files.mesh.string()}).exitCode, 0);
+        EXPECT_EQ(runRelume({"add-view", project.string(), "--camera", files.camera.string(), "--name", "front"}).exitCode, 0);
+        std::vector<std::string> args = {"add-photo", project.string(), "--view", "front", "--lp", files.lights.string()};
+        for (const auto& f : files.fitPhotoArgs()) args.push_back(f);
+        EXPECT_EQ(runRelume(args).exitCode, 0);
+        EXPECT_EQ(runRelume({"fit", project.string()}).exitCode, 0);  // samples cached: suggest writes nothing
+    }
+};
+
+}  // namespace
+
+TEST(CliSuggest, ListsTheBestLightsAndChangesNothing) {
+    SuggestProject p;
+    const auto before = test::snapshot(p.project);
+    auto list = relumeJson({"suggest", p.project.string(), "--view", "front", "--count", "4", "--json"});
+    ASSERT_TRUE(list.is_array());
+    ASSERT_GE(list.size(), 2u);
+    ASSERT_LE(list.size(), 4u);
+    for (const auto& item : list) {
+        for (const char* key : {"light_lp", "light_world", "azimuth_deg", "elevation_deg", "score"})
+            EXPECT_TRUE(item.contains(key)) << key;
+        EXPECT_NEAR(std::hypot(item["light_lp"][0].get<double>(), item["light_lp"][1].get<double>(),
+                               item["light_lp"][2].get<double>()), 1.0, 1e-6);
+        EXPECT_FALSE(item.contains("name"));
+    }
+    EXPECT_GE(list[0]["score"].get<double>(), list[1]["score"].get<double>());
+    EXPECT_EQ(test::snapshot(p.project), before) << "suggest changed the project";
+    const auto text = runRelume({"suggest", p.project.string(), "--view", "front"});
+    EXPECT_EQ(text.exitCode, 0) << text.err;
+    EXPECT_NE(text.out.find("1. azimuth"), std::string::npos) << text.out;
+}
+
+TEST(CliSuggest, RanksCandidatesFromAnLpFile) {
+    SuggestProject p;
+    // The acquisition's own lights plus two new ones.
+    std::string lp = test::readText(p.files.lights);
+    const auto firstLine = lp.find('\n');
+    const int count = std::stoi(lp.substr(0, firstLine));
+    lp = std::to_string(count + 2) + lp.substr(firstLine) + "new_left.jpg -0.7 0.0 0.714\nnew_up.jpg 0.0 0.7 0.714\n";
+    test::writeText(p.dir / "dome.lp", lp);
+    auto ranked = relumeJson({"suggest", p.project.string(), "--view", "0", "--candidates", (p.dir / "dome.lp").string(),
+                              "--count", "20", "--json"});
+    ASSERT_EQ(ranked.size(), static_cast<std::size_t>(count + 2));
+    for (const auto& item : ranked) {
+        EXPECT_TRUE(item.contains("name"));
+        EXPECT_TRUE(item.contains("index"));
+    }
+    auto unused = relumeJson({"suggest", p.project.string(), "--view", "0", "--candidates", (p.dir / "dome.lp").string(),
+                              "--exclude-used", "--count", "20", "--json"});
+    ASSERT_EQ(unused.size(), 2u);
+    for (const auto& item : unused) EXPECT_GE(item["index"].get<int>(), count);
+    // Every candidate already used: a clear error.
+    const auto all = runRelume({"suggest", p.project.string(), "--view", "0", "--candidates", p.files.lights.string(),
+                                "--exclude-used"});
+    EXPECT_EQ(all.exitCode, 1);
+    EXPECT_NE(all.err.find("was already used"), std::string::npos) << all.err;
+}
+
+TEST(CliSuggest, AViewWithoutPhotosGetsAFirstSet) {
+    SuggestProject p;
+    ASSERT_EQ(runRelume({"add-view", p.project.string(), "--camera", p.files.camera.string(), "--name", "second"}).exitCode, 0);
+    // Photos of the first view count for the second (same camera here), so an empty project is
+    // needed for "nothing measured yet".
+    const fs::path empty = p.dir / "empty.relume";
+    ASSERT_EQ(runRelume({"new", empty.string(), "--mesh", p.files.mesh.string()}).exitCode, 0);
+    ASSERT_EQ(runRelume({"add-view", empty.string(), "--camera", p.files.camera.string()}).exitCode, 0);
+    const auto r = runRelume({"suggest", empty.string(), "--view", "0", "--count", "5", "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.err.find("relume: note: no photo with samples yet"), std::string::npos) << r.err;
+    const auto list = nlohmann::json::parse(r.out);
+    ASSERT_EQ(list.size(), 5u);
+    for (const auto& item : list) EXPECT_NEAR(item["elevation_deg"].get<double>(), 45.0, 1e-6);
+}

@@ -1,0 +1,100 @@
+// The next-light suggestion (METHOD.md "Coverage and the next light") on an icosphere whose
+// samples come from lights bunched on one side: the suggestion must point away from them, score
+// more than re-taking a used light, and ranking candidates must put the used ones last.
+#include <gtest/gtest.h>
+
+#include "model/light.h"
+#include "suggest/next_light.h"
+#include "synth/shapes.h"
+
+namespace relume {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct Scene {
+    model::Mesh mesh = synth::makeIcosphere(4);
+    model::Camera camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 640, 480, 30, 0.8);
+    samples::SampleStore store{mesh.vertexCount()};
+    std::vector<Eigen::Vector3d> lights;  // world
+
+    // A photo from the camera with light `lp` (view frame): every vertex it lights and sees.
+    void addPhoto(const Eigen::Vector3d& lp) {
+        const Eigen::Vector3d world = model::lpToWorld(lp.normalized(), camera);
+        lights.push_back(world);
+        const Eigen::Vector3f l = world.cast<float>(), c = camera.center().cast<float>();
+        samples::PhotoSamples ps(static_cast<int>(lights.size()), mesh.vertexCount(), c, l);
+        for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+            const Eigen::Vector3f& n = mesh.normals[v];
+            if (n.dot(l) > 0.05f && n.dot((c - mesh.positions[v]).normalized()) > 0.2f) ps.append(v, {30000, 30000, 30000});
+        }
+        ps.finish();
+        store.add(std::move(ps));
+    }
+};
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) / kDeg;
+}
+
+// Five lights within 20° of each other, up and to the left of the camera.
+Scene bunchedScene() {
+    Scene s;
+    for (const Eigen::Vector3d& lp : {Eigen::Vector3d(-0.6, 0.5, 0.62), Eigen::Vector3d(-0.5, 0.6, 0.62),
+                                     Eigen::Vector3d(-0.7, 0.4, 0.6), Eigen::Vector3d(-0.55, 0.45, 0.7),
+                                     Eigen::Vector3d(-0.65, 0.55, 0.52)})
+        s.addPhoto(lp);
+    return s;
+}
+
+TEST(NextLight, PointsAwayFromTheLightsAlreadyTakenAndBeatsRetakingOne) {
+    const Scene s = bunchedScene();
+    auto result = suggest::suggestLights(s.mesh, s.store, s.camera);
+    ASSERT_TRUE(result) << result.error().message;
+    ASSERT_FALSE(result->ranked.empty());
+    EXPECT_GT(result->visible, 500u);
+    const auto& best = result->ranked.front();
+    for (const auto& l : s.lights) EXPECT_GT(angleDeg(best.light.world, l), 40.0) << "too close to a light already taken";
+    for (std::size_t i = 1; i < result->ranked.size(); ++i) EXPECT_GE(best.score, result->ranked[i].score);
+    // Simulating a used light: its samples would duplicate existing ones.
+    auto retake = suggest::suggestLights(s.mesh, s.store, s.camera, {},
+                                         std::vector<suggest::Candidate>{{s.lights[0], "used", 0}});
+    ASSERT_TRUE(retake) << retake.error().message;
+    EXPECT_GT(best.score, 5.0 * retake->ranked.front().score);
+    EXPECT_GT(best.meanGainDeg, 5.0);
+}
+
+TEST(NextLight, RanksCandidatesUsedOnesLast) {
+    const Scene s = bunchedScene();
+    std::vector<suggest::Candidate> dome;
+    int index = 0;
+    for (int e = 20; e <= 80; e += 20)
+        for (int a = 0; a < 360; a += 45) {
+            const Eigen::Vector3d lp(std::cos(a * kDeg) * std::cos(e * kDeg), std::sin(a * kDeg) * std::cos(e * kDeg),
+                                     std::sin(e * kDeg));
+            dome.push_back({model::lpToWorld(lp, s.camera), "dome" + std::to_string(index), index});
+            ++index;
+        }
+    dome.push_back({s.lights[2], "used", index});
+    auto result = suggest::suggestLights(s.mesh, s.store, s.camera, {}, dome);
+    ASSERT_TRUE(result) << result.error().message;
+    ASSERT_EQ(result->ranked.size(), dome.size());
+    EXPECT_EQ(result->ranked.back().light.name, "used");
+    EXPECT_GE(result->ranked.front().light.index, 0);
+    EXPECT_GT(angleDeg(result->ranked.front().light.world, s.lights[0]), 40.0);
+}
+
+TEST(NextLight, WorksFromNoSampleAtAllAndRefusesAViewSeeingNothing) {
+    Scene s;
+    auto first = suggest::suggestLights(s.mesh, s.store, s.camera);
+    ASSERT_TRUE(first) << first.error().message;
+    EXPECT_FALSE(first->ranked.empty());
+    EXPECT_GT(first->meanGapDeg, 45.0);  // every gap is the whole range
+    const model::Camera away = synth::lookAtCamera({0, 0, 5}, {0, 0, 10}, {0, 1, 0}, 640, 480, 30);  // looks away
+    auto none = suggest::suggestLights(s.mesh, s.store, away);
+    ASSERT_FALSE(none);
+    EXPECT_NE(none.error().message.find("no vertex of the mesh is visible from the view"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace relume
