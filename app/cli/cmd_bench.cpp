@@ -22,6 +22,7 @@
 #include "samples/gpu_moments.h"
 #include "samples/moments.h"
 #include "samples/projection.h"
+#include "suggest/next_light.h"
 #include "synth/acquisition.h"
 #include "synth/materials.h"
 #include "synth/photo_renderer.h"
@@ -173,6 +174,17 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      })
             ->Unit(benchmark::kMillisecond)->Iterations(3);
     }
+    // One next-light suggestion for the workload's view: votes, 10 simulated shadow maps.
+    benchmark::RegisterBenchmark(("suggest/" + sizes + "/" + std::to_string(photos) + "photos").c_str(),
+                                 [&](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         auto r = suggest::suggestLights(w->mesh, w->store, w->camera, {}, std::nullopt,
+                                                                         Job({}, nullptr, threads));
+                                         if (!r) st.SkipWithError(r.error().message.c_str());
+                                         benchmark::DoNotOptimize(r->ranked.data());
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(2);
     benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
                                  [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {

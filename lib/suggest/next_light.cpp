@@ -22,14 +22,14 @@ struct ViewSamples {
     std::vector<float> angles;
 };
 
-ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
-                          const SuggestOptions& o, const Job& job) {
-    const raster::CameraDepthMap depth(mesh, view, o.depthMapSize, job.threads());
+// One range of vertices' part of ViewSamples (offsets relative to its own angles).
+void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
+                 const raster::CameraDepthMap& depth, const SuggestOptions& o, std::size_t begin, std::size_t end,
+                 ViewSamples& s) {
     const Eigen::Vector3f center = view.center().cast<float>();
-    ViewSamples s;
-    s.offsets.push_back(0);
     std::vector<float> angles;
-    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+    for (std::size_t vi = begin; vi < end; ++vi) {
+        const auto v = static_cast<std::uint32_t>(vi);
         const Eigen::Vector3f& p = mesh.positions[v];
         const Eigen::Vector3f& n = mesh.normals[v];
         const Eigen::Vector3f e = (center - p).normalized();
@@ -52,6 +52,36 @@ ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& s
         s.thetaMax.push_back(thetaMax);
         s.angles.insert(s.angles.end(), angles.begin(), angles.end());
         s.offsets.push_back(static_cast<std::uint32_t>(s.angles.size()));
+    }
+}
+
+// In parallel blocks, joined in vertex order.
+ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
+                          const SuggestOptions& o, const Job& job) {
+    const raster::CameraDepthMap depth(mesh, view, o.depthMapSize, job.threads());
+    constexpr std::size_t kBlock = 16384;
+    const std::size_t n = mesh.vertexCount();
+    std::vector<ViewSamples> parts((n + kBlock - 1) / kBlock);
+    parallelTasks(static_cast<int>(parts.size()), job.threads(), [&](int b) {
+        const auto begin = static_cast<std::size_t>(b) * kBlock;
+        gatherRange(mesh, store, view, depth, o, begin, std::min(n, begin + kBlock), parts[static_cast<std::size_t>(b)]);
+    });
+    ViewSamples s;
+    std::size_t vertices = 0, angles = 0;
+    for (const auto& part : parts) vertices += part.vertices.size(), angles += part.angles.size();
+    s.vertices.reserve(vertices);
+    s.eyes.reserve(vertices);
+    s.thetaMax.reserve(vertices);
+    s.offsets.reserve(vertices + 1);
+    s.angles.reserve(angles);
+    s.offsets.push_back(0);
+    for (const auto& part : parts) {
+        const auto base = static_cast<std::uint32_t>(s.angles.size());
+        s.vertices.insert(s.vertices.end(), part.vertices.begin(), part.vertices.end());
+        s.eyes.insert(s.eyes.end(), part.eyes.begin(), part.eyes.end());
+        s.thetaMax.insert(s.thetaMax.end(), part.thetaMax.begin(), part.thetaMax.end());
+        s.angles.insert(s.angles.end(), part.angles.begin(), part.angles.end());
+        for (std::uint32_t offset : part.offsets) s.offsets.push_back(base + offset);
     }
     return s;
 }
