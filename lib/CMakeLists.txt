@@ -66,7 +66,7 @@ relume_module(suggest
   DEPS relume::samples relume::raster)
 
 relume_module(render
-  SOURCES render/relight_renderer.cpp render/error_map.cpp
+  SOURCES render/relight_renderer.cpp render/error_map.cpp render/coverage_image.cpp
   DEPS relume::fit relume::raster opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
@@ -85,5 +85,5 @@ relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
           pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
           pipeline/alignment.cpp pipeline/align_experiments.cpp
-          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
+          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp pipeline/guide_experiment.cpp
   DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)

@@ -14,7 +14,8 @@ add_executable(test_unit
   unit/test_project_file.cpp unit/test_mesh_io.cpp unit/test_image_io.cpp
   unit/test_raster.cpp unit/test_sample_store.cpp unit/test_fitter.cpp
   unit/test_projection.cpp unit/test_render.cpp unit/test_session.cpp
-  unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp unit/test_next_light.cpp)
+  unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp unit/test_next_light.cpp
+  unit/test_coverage_verdict.cpp)
 target_link_libraries(test_unit PRIVATE relume_test_support OpenMeshCore opencv_imgcodecs GTest::gtest_main relume_warnings)
 gtest_discover_tests(test_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -24,7 +25,7 @@ include(unit/align_tests.cmake)
 
 # Accuracy of the whole pipeline on synthetic scenes and real RTI data (the issue's figures held
 # to thresholds); runs the library, not the CLI.
-add_executable(test_accuracy e2e/test_accuracy.cpp e2e/test_light_accuracy.cpp)
+add_executable(test_accuracy e2e/test_accuracy.cpp e2e/test_light_accuracy.cpp e2e/test_guide_experiment.cpp)
 target_link_libraries(test_accuracy PRIVATE relume_test_support GTest::gtest_main relume_warnings)
 gtest_discover_tests(test_accuracy PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 

@@ -70,4 +70,16 @@ Status useDevice(pipeline::Session& session, const pipeline::ComputeDevice& devi
     return session.useGpu(*device.context, gpu);
 }
 
+Expected<std::vector<int>> selectViews(const pipeline::Session& session, const std::string& view) {
+    if (!view.empty()) {
+        auto v = session.resolveView(view);
+        if (!v) return std::unexpected(v.error());
+        return std::vector<int>{*v};
+    }
+    std::vector<int> views;
+    for (std::size_t v = 0; v < session.project().views.size(); ++v) views.push_back(static_cast<int>(v));
+    if (views.empty()) return fail("the project has no view yet; add one with `relume add-view`");
+    return views;
+}
+
 }  // namespace relume::cli

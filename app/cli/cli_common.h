@@ -36,6 +36,9 @@ Expected<pipeline::ComputeDevice> openDevice(const GlobalOptions& options);
 // openDevice, then the session's fit on it when it is a GPU (the device must outlive the session).
 Status useDevice(pipeline::Session& session, const pipeline::ComputeDevice& device, const GlobalOptions& options);
 
+// The view named by --view, or every view of the project when none is named.
+Expected<std::vector<int>> selectViews(const pipeline::Session& session, const std::string& view);
+
 // Prints "relume: error: <message>" on stderr and returns exit code 1.
 int reportError(const Error& e);
 

@@ -112,7 +112,9 @@ json coverageJson(const std::vector<pipeline::ViewCoverage>& views) {
                        {"unobserved", c.unobserved},
                        {"median_gap_deg", c.medianGapDeg},
                        {"p90_gap_deg", c.p90GapDeg},
-                       {"max_gap_deg", c.maxGapDeg}});
+                       {"max_gap_deg", c.maxGapDeg},
+                       {"enough", c.enough},
+                       {"verdict", c.verdict}});
     return out;
 }
 

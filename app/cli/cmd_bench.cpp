@@ -14,6 +14,7 @@
 #include "calib/sphere_outline.h"
 #include "cli_common.h"
 #include "cmd_bench_align.h"
+#include "cmd_bench_guide.h"
 #include "fit/fitter.h"
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
@@ -378,6 +379,15 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!align) return std::unexpected(align.error());
         result["align"] = *align;
     }
+    if (a.only == "guide") {  // minutes of work: only when asked for
+        if (!a.json) std::cout << "== guided acquisition (the mini-dome experiment) ==\n";
+        const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
+        GuideBenchArgs args{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work), work,
+                            sharedDataFolder()};
+        auto guide = runGuideBench(args, makeJob(g));
+        if (!guide) return std::unexpected(guide.error());
+        result["guide"] = *guide;
+    }
     if (a.json) printJson(result);
     return {};
 }
@@ -388,14 +398,16 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto args = std::make_shared<BenchArgs>();
     auto* c = app.add_subcommand("bench", "measure accuracy (synthetic and real RTI), speed (1M vertices, 114 photos, 24 MP) and alignment (sceaux, synthetic)");
     c->add_flag("--quick", args->quick, "smaller workloads (a smoke run of a few seconds)");
-    c->add_option("--only", args->only, "run only one part: accuracy, speed or align")
-        ->check(CLI::IsMember({"accuracy", "speed", "align"}));
+    c->add_option("--only", args->only, "run only one part: accuracy, speed, align, or guide (the mini-dome\n"
+                                        "experiment: minutes; CSV and PNG into --work, else the current folder)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide"}));
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")
         ->check(CLI::PositiveNumber);
     c->add_option("--photos", args->photos, "align: sceaux photo indices 0-6 (default all, 0 with --quick)")
         ->delimiter(',');
-    c->add_option("--scene", args->scene, "align: only the synthetic bunny or the real sceaux photos")
-        ->check(CLI::IsMember({"synthetic", "sceaux"}));
+    c->add_option("--scene", args->scene, "align: only the synthetic bunny or the real sceaux photos;\n"
+                                          "guide: only the bunny or the dragon")
+        ->check(CLI::IsMember({"synthetic", "sceaux", "bunny", "dragon"}));
     c->add_option("--region", args->region, "align: MI region (frame, footprint, overlap; default frame for the bunny, overlap for sceaux)")
         ->check(CLI::IsMember({"frame", "footprint", "overlap"}));
     c->add_option("--work", args->work, "keep the experiments' projects in this folder");

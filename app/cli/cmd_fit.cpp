@@ -1,4 +1,4 @@
-// Model commands: fit, render, validate, export.
+// Model commands: fit, render, validate, export, coverage.
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
@@ -32,6 +32,10 @@ struct RenderArgs {
 };
 struct ValidateArgs {
     std::string project, maps;
+    bool json = false;
+};
+struct CoverageArgs {
+    std::string project, view, image;
     bool json = false;
 };
 struct ExportArgs {
@@ -158,6 +162,38 @@ Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
     return {};
 }
 
+Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
+    if (!a.image.empty() && a.view.empty()) return fail("--image names one image: give --view too");
+    auto opened = openProject(a.project, g);
+    if (!opened) return std::unexpected(opened.error());
+    auto& s = opened->session;
+    auto selected = selectViews(*s, a.view);
+    if (!selected) return std::unexpected(selected.error());
+    const std::vector<int>& views = *selected;
+    const Job job = makeJob(g);
+    auto fit = s->fit(job);
+    if (!fit) return std::unexpected(fit.error());
+    json list = json::array();
+    for (int v : views) {
+        const std::string name = s->project().views[static_cast<std::size_t>(v)].name;
+        const fs::path image = !a.image.empty() ? fs::path(a.image) : io::cacheFolder(a.project) / "coverage" / (name + ".png");
+        std::error_code ec;
+        fs::create_directories(image.parent_path().empty() ? fs::path(".") : image.parent_path(), ec);
+        const auto c = s->coverage(v, *fit, job, &image);
+        json j = coverageJson({c})[0];
+        j["image"] = image.string();
+        list.push_back(j);
+        if (!a.json)
+            std::cout << "view \"" << name << "\": " << c.visible << " visible vertices, " << c.fitted << " fitted, "
+                      << c.underDetermined << " under-determined, " << c.unobserved << " unobserved; largest gap "
+                      << std::fixed << std::setprecision(1) << c.medianGapDeg << "° median, " << c.p90GapDeg
+                      << "° at the 90th percentile\n  " << c.verdict << "\n  image: " << image.string() << "\n"
+                      << std::defaultfloat;
+    }
+    if (a.json) printJson({{"views", list}});
+    return {};
+}
+
 Status runExport(const ExportArgs& a, const GlobalOptions& g) {
     auto opened = openProject(a.project, g);
     if (!opened) return std::unexpected(opened.error());
@@ -208,6 +244,18 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cExp->add_option("--ply", expArgs->ply, "output PLY")->required();
     cExp->add_flag("--json", expArgs->json, "machine-readable output");
     cExp->callback([expArgs, &g, &code] { code = runCommand([&] { return runExport(*expArgs, g); }); });
+
+    auto covArgs = std::make_shared<CoverageArgs>();
+    auto* cCov = app.add_subcommand(
+        "coverage",
+        "how well each view's visible vertices are covered by the photos so far (README \"Coverage\"): counts,\n"
+        "largest angular gaps, \"enough\" or \"not yet\" with the reason, and a coverage image per view\n"
+        "(unobserved magenta, under-determined orange, fitted green → red by gap)");
+    cCov->add_option("project", covArgs->project, "project folder")->required();
+    cCov->add_option("--view", covArgs->view, "one view (name or index); default: every view");
+    cCov->add_option("--image", covArgs->image, "with --view: where to write its image (default: cache/coverage/<view>.png)");
+    cCov->add_flag("--json", covArgs->json, "machine-readable output (README \"JSON output\")");
+    cCov->callback([covArgs, &g, &code] { code = runCommand([&] { return runCoverage(*covArgs, g); }); });
 }
 
 }  // namespace relume::cli

@@ -110,15 +110,9 @@ json photoLightJson(const pipeline::Session& s, const model::Photo& p) {
 Status runLights(const LightsArgs& a, const GlobalOptions& g) {
     auto s = pipeline::Session::open(a.project);
     if (!s) return std::unexpected(s.error());
-    std::vector<int> views;
-    if (!a.view.empty()) {
-        auto v = s->resolveView(a.view);
-        if (!v) return std::unexpected(v.error());
-        views.push_back(*v);
-    } else {
-        for (std::size_t v = 0; v < s->project().views.size(); ++v) views.push_back(static_cast<int>(v));
-        if (views.empty()) return fail("the project has no view yet; add one with `relume add-view`");
-    }
+    auto selected = selectViews(*s, a.view);
+    if (!selected) return std::unexpected(selected.error());
+    const std::vector<int>& views = *selected;
     const bool editing = !a.set.empty() || !a.importLp.empty() || !a.exportLp.empty();
     if ((!a.importLp.empty() || !a.exportLp.empty()) && a.view.empty())
         return fail("--import-lp and --export-lp need --view: an .lp file holds the lights of one view");

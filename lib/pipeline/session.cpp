@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cctype>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +18,7 @@
 #include "model/light.h"
 #include "fit/coverage.h"
 #include "raster/views.h"
+#include "render/coverage_image.h"
 #include "samples/sample_cache.h"
 
 namespace relume::pipeline {
@@ -451,7 +453,24 @@ Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, con
     return r;
 }
 
-ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& job) const {
+void judgeCoverage(ViewCoverage& c) {
+    const double share = c.visible ? static_cast<double>(c.fitted) / static_cast<double>(c.visible) : 0.0;
+    const bool fitted = share >= ViewCoverage::kEnoughFittedShare;
+    const bool gaps = c.visible > 0 && c.p90GapDeg <= ViewCoverage::kEnoughGapDeg;
+    c.enough = fitted && gaps;
+    char text[200];
+    if (c.visible == 0) std::snprintf(text, sizeof text, "not yet: no vertex of the mesh is visible from the view");
+    else if (c.enough)
+        std::snprintf(text, sizeof text, "enough: %.0f %% of the visible vertices fitted, 90 %% with a largest gap of %.0f° or less",
+                      100 * share, c.p90GapDeg);
+    else
+        std::snprintf(text, sizeof text, "not yet: %.0f %% of the visible vertices fitted (%.0f %% needed), 90 %% with a gap of "
+                      "%.0f° or less (%.0f° needed)", 100 * share, 100 * ViewCoverage::kEnoughFittedShare, c.p90GapDeg,
+                      ViewCoverage::kEnoughGapDeg);
+    c.verdict = text;
+}
+
+ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& job, const fs::path* image) const {
     const model::Camera& camera = m_project.views.at(view).camera;
     ViewCoverage c;
     c.view = m_project.views[view].name;
@@ -474,6 +493,11 @@ ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& j
         c.medianGapDeg = visibleGaps[visibleGaps.size() / 2] * toDeg;
         c.p90GapDeg = visibleGaps[visibleGaps.size() * 9 / 10] * toDeg;
         c.maxGapDeg = visibleGaps.back() * toDeg;
+    }
+    judgeCoverage(c);
+    if (image) {
+        if (auto st = io::writePng8(*image, render::renderCoverageImage(m_mesh, camera, gaps, fit, 1600, job.threads())); !st)
+            log::warning("the coverage image could not be written: " + st.error().message);
     }
     return c;
 }

@@ -74,7 +74,16 @@ struct ViewCoverage {
     std::string view;
     std::size_t visible = 0, fitted = 0, underDetermined = 0, unobserved = 0;
     double medianGapDeg = 0, p90GapDeg = 0, maxGapDeg = 0;
+    // The view is covered "enough" (README "Coverage") when at least kEnoughFittedShare of its
+    // visible vertices are fitted and the 90th percentile of their largest gap is at most
+    // kEnoughGapDeg; `verdict` says which part is missing otherwise.
+    static constexpr double kEnoughFittedShare = 0.95, kEnoughGapDeg = 20.0;
+    bool enough = false;
+    std::string verdict;
 };
+
+// Sets enough and verdict from the counts and gaps.
+void judgeCoverage(ViewCoverage& c);
 
 // One alignment of a view's camera to the mesh (README "Alignment"): a start (the view's camera,
 // a given camera, or point pairs solved by PnP), then optionally the MI refinement.
@@ -194,7 +203,9 @@ public:
     Expected<SuggestReport> suggestLight(int view, const SuggestRequest& request, const Job& job = Job::quiet());
 
     // Coverage of one view by all samples so far (every view's photos count).
-    ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet()) const;
+    // With `image`, also writes the view's coverage image there (PNG, render/coverage_image.h).
+    ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet(),
+                          const std::filesystem::path* image = nullptr) const;
 
     std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
     // Projection settings for a photo of `view`, with its spheres masked out.

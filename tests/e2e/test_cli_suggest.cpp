@@ -93,3 +93,25 @@ TEST(CliSuggest, AViewWithoutPhotosGetsAFirstSet) {
     ASSERT_EQ(list.size(), 5u);
     for (const auto& item : list) EXPECT_NEAR(item["elevation_deg"].get<double>(), 45.0, 1e-6);
 }
+
+TEST(CliCoverage, SaysEnoughOrNotYetAndWritesTheImage) {
+    SuggestProject p;
+    auto j = relumeJson({"coverage", p.project.string(), "--json"});
+    ASSERT_EQ(j["views"].size(), 1u);
+    const auto& v = j["views"][0];
+    for (const char* key : {"view", "visible", "fitted", "under_determined", "unobserved", "median_gap_deg", "p90_gap_deg",
+                            "max_gap_deg", "enough", "verdict", "image"})
+        EXPECT_TRUE(v.contains(key)) << key;
+    EXPECT_GT(v["visible"].get<int>(), 100);
+    // Six photos: gaps far above 20° at the 90th percentile.
+    EXPECT_FALSE(v["enough"].get<bool>());
+    EXPECT_EQ(v["verdict"].get<std::string>().rfind("not yet: ", 0), 0u) << v["verdict"];
+    const fs::path image = v["image"].get<std::string>();
+    ASSERT_TRUE(fs::exists(image));
+    const auto image2 = p.dir / "front.png";
+    auto one = relumeJson({"coverage", p.project.string(), "--view", "front", "--image", image2.string(), "--json"});
+    EXPECT_TRUE(fs::exists(image2));
+    const auto refused = runRelume({"coverage", p.project.string(), "--image", image2.string()});
+    EXPECT_EQ(refused.exitCode, 1);
+    EXPECT_NE(refused.err.find("give --view too"), std::string::npos) << refused.err;
+}

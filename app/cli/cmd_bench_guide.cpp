@@ -1,0 +1,80 @@
+#include "cmd_bench_guide.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "io/mesh_io.h"
+#include "pipeline/guide_experiment.h"
+#include "synth/materials.h"
+
+namespace relume::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
+    struct Scene {
+        std::string name;
+        fs::path mesh;
+    };
+    std::vector<Scene> scenes;
+    if (a.scene.empty() || a.scene == "bunny")
+        scenes.push_back({"bunny", a.data / "meshes/bunny" / (a.quick ? "bun_zipper_res4.ply" : "bun_zipper_res2.ply")});
+    if (a.scene.empty() || a.scene == "dragon") scenes.push_back({"dragon", a.data / "meshes/dragon/dragon.ply"});
+    json out = json::array();
+    for (const auto& scene : scenes) {
+        auto loaded = io::loadMesh(scene.mesh);
+        if (!loaded) return std::unexpected(loaded.error());
+        const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+        pipeline::GuideExperimentSpec spec;
+        spec.name = scene.name;
+        spec.mesh = &loaded->mesh;
+        spec.material = &material;
+        if (a.quick) {
+            spec.domeLights = 30;
+            spec.maxPhotos = 12;
+            spec.randomOrders = 2;
+            spec.width = 160;
+            spec.height = 120;
+        }
+        if (!a.json)
+            std::cerr << "guide experiment on the " << scene.name << " (" << loaded->mesh.vertexCount() << " vertices): "
+                      << spec.domeLights << " dome lights, " << spec.controlLights << " control photos, "
+                      << spec.randomOrders << " random orders, up to " << spec.maxPhotos << " photos…" << std::endl;
+        auto r = pipeline::runGuideExperiment(a.work / ("guide-" + scene.name), spec, job);
+        if (!r) return std::unexpected(r.error());
+        std::error_code ec;
+        fs::create_directories(a.out, ec);
+        const fs::path csv = a.out / ("guide-" + scene.name + ".csv"), png = a.out / ("guide-" + scene.name + ".png");
+        if (auto st = pipeline::writeGuideCsv(csv, *r); !st) return std::unexpected(st.error());
+        if (auto st = pipeline::writeGuidePlot(png, *r); !st) return std::unexpected(st.error());
+        json curves = json::object();
+        for (const auto& c : r->curves) curves[c.order] = c.psnr;
+        json j = {{"scene", scene.name},
+                  {"vertices", loaded->mesh.vertexCount()},
+                  {"dome_lights", spec.domeLights},
+                  {"control_photos", spec.controlLights},
+                  {"photos", r->photos},
+                  {"curves", curves},
+                  {"all_lights_psnr", r->allLightsPsnr},
+                  {"suggested_within_half_db", r->suggestedWithinHalfDb},
+                  {"median_random_within_half_db", r->medianRandomWithinHalfDb},
+                  {"uniform_within_half_db", r->uniformWithinHalfDb},
+                  {"csv", csv.string()},
+                  {"plot", png.string()}};
+        out.push_back(j);
+        if (a.json) continue;
+        std::printf("%s: every %d dome lights give %.2f dB\n  photos  suggested  random median  uniform\n", scene.name.c_str(),
+                    spec.domeLights, r->allLightsPsnr);
+        for (std::size_t k = 0; k < r->photos.size(); ++k)
+            std::printf("  %6d  %9.2f  %13.2f  %7.2f\n", r->photos[k], r->curve("suggested").psnr[k],
+                        r->curve("random median").psnr[k], r->curve("uniform").psnr[k]);
+        auto when = [](int n) { return n ? std::to_string(n) + " photos" : std::string("not within the run"); };
+        std::printf("  within 0.5 dB of all lights: suggested %s, random median %s, uniform %s\n  %s, %s\n",
+                    when(r->suggestedWithinHalfDb).c_str(), when(r->medianRandomWithinHalfDb).c_str(),
+                    when(r->uniformWithinHalfDb).c_str(), csv.string().c_str(), png.string().c_str());
+    }
+    return out;
+}
+
+}  // namespace relume::cli
