@@ -51,10 +51,13 @@ const char* symmetryName(Symmetry s) {
     return "?";
 }
 
+// Whether the symmetry reverses the rows (x) and the columns (y) of the chart.
+bool flipsX(Symmetry s) { return s == Symmetry::Rotate180 || s == Symmetry::MirrorLeftRight; }
+bool flipsY(Symmetry s) { return s == Symmetry::Rotate180 || s == Symmetry::MirrorTopBottom; }
+
 // Chart-coordinate map of the symmetry (an involution, so it is its own inverse).
 cv::Matx33d symmetryMatrix(Symmetry s) {
-    const bool flipX = s == Symmetry::Rotate180 || s == Symmetry::MirrorLeftRight;
-    const bool flipY = s == Symmetry::Rotate180 || s == Symmetry::MirrorTopBottom;
+    const bool flipX = flipsX(s), flipY = flipsY(s);
     return cv::Matx33d(flipX ? -1 : 1, 0, flipX ? kChartWidth : 0, 0, flipY ? -1 : 1, flipY ? kChartHeight : 0,
                        0, 0, 1);
 }
@@ -160,20 +163,29 @@ Expected<ChartMeasurement> resolveOrientation(const cv::Mat& photo, const cv::Ma
         std::array<PatchMeasurement, kChartPatches> patches;
         double residual;
     };
+    // The patches are measured once, where the detector or the user put the grid; each order is
+    // then a permutation of them (the symmetries map the grid of centres onto itself).
+    const auto seenPatches = measureAll(photo, seen, options);
+    const int usable = static_cast<int>(std::count_if(seenPatches.begin(), seenPatches.end(), [](const auto& p) { return p.usable; }));
+    if (usable < 12) {
+        std::string which;
+        for (int i = 0; i < kChartPatches; ++i)
+            if (!seenPatches[i].usable) which += (which.empty() ? "" : ", ") + std::to_string(i + 1) + " " + seenPatches[i].problem;
+        return fail("only " + std::to_string(usable) + " of 24 patches can be measured (" + which +
+                    "); the chart must be whole, in focus and neither over- nor underexposed in the photo");
+    }
     std::vector<Candidate> candidates;
     for (Symmetry s : kSymmetries) {
-        // Printed coordinates p are seen at symmetry(p): chart → photo is seen · S.
-        const cv::Matx33d h = seen * symmetryMatrix(s);
-        auto patches = measureAll(photo, h, options);
-        const int usable = static_cast<int>(std::count_if(patches.begin(), patches.end(), [](const auto& p) { return p.usable; }));
-        if (usable < 12) {
-            std::string which;
-            for (int i = 0; i < kChartPatches; ++i)
-                if (!patches[i].usable) which += (which.empty() ? "" : ", ") + std::to_string(i + 1) + " " + patches[i].problem;
-            return fail("only " + std::to_string(usable) + " of 24 patches can be measured (" + which +
-                        "); the chart must be whole, in focus and neither over- nor underexposed in the photo");
+        // Printed coordinates p are seen at symmetry(p): chart → photo is seen · S, and printed
+        // patch (row, column) lies at the seen grid position the symmetry sends it to.
+        const bool flipX = flipsX(s), flipY = flipsY(s);
+        std::array<PatchMeasurement, kChartPatches> patches;
+        for (int i = 0; i < kChartPatches; ++i) {
+            const int row = i / kChartColumns, column = i % kChartColumns;
+            patches[i] = seenPatches[(flipY ? kChartRows - 1 - row : row) * kChartColumns +
+                                     (flipX ? kChartColumns - 1 - column : column)];
         }
-        candidates.push_back({s, h, std::move(patches), 0.0});
+        candidates.push_back({s, seen * symmetryMatrix(s), std::move(patches), 0.0});
         candidates.back().residual = orderResidual(candidates.back().patches, reference);
     }
     std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.residual < b.residual; });

@@ -84,6 +84,14 @@ bool solveDegree(int d, const double* U, const double (*B)[4], double m, double 
 
 }  // namespace
 
+void FitResult::resize(model::ReflectanceModel m, std::size_t n) {
+    model = m;
+    coefficients.resize(n);
+    state.resize(n);
+    degree.resize(n);
+    sampleCount.resize(n);
+}
+
 std::size_t FitResult::count(VertexState s) const {
     return static_cast<std::size_t>(std::count(state.begin(), state.end(), s));
 }
@@ -120,11 +128,7 @@ FitResult fitVertices(const samples::Moments& moments, const FitOptions& options
 
 void fitVertices(const samples::Moments& moments, const FitOptions& options, const Job& job, FitResult& r) {
     const std::size_t n = moments.vertexCount();
-    r.model = moments.model();
-    r.coefficients.resize(n);
-    r.state.resize(n);
-    r.degree.resize(n);
-    r.sampleCount.resize(n);
+    r.resize(moments.model(), n);
     parallelRanges(n, job.threads(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t v = begin; v < end; ++v) {
             const std::uint32_t count = moments.sampleCount(v);

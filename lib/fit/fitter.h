@@ -35,6 +35,8 @@ struct FitResult {
     std::vector<std::uint16_t> sampleCount;  // saturates at 65535
 
     std::size_t count(VertexState s) const;
+    // Sized for n vertices of the model; storage is reused, contents are left to the caller.
+    void resize(model::ReflectanceModel m, std::size_t n);
     std::size_t vertexCount() const { return state.size(); }
 };
 

@@ -7,10 +7,6 @@
 namespace relume::fit {
 namespace {
 
-std::size_t defaultBudget(const gpu::DeviceInfo& info) {
-    return info.memoryBytes > 0 ? static_cast<std::size_t>(info.memoryBytes / 4) : std::size_t{512} << 20;
-}
-
 struct ChunkBuffers {
     gpu::Buffer moments{gpu::NoCreate}, counts{gpu::NoCreate}, coefficients{gpu::NoCreate}, degrees{gpu::NoCreate};
 };
@@ -46,15 +42,11 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     if (auto st = m_context->makeCurrent(); !st) return st;
     static_assert(sizeof(samples::VertexMoments) == 19 * sizeof(double), "moments upload as 19 packed doubles");
     const std::size_t n = moments.vertexCount();
-    out.model = moments.model();
-    out.coefficients.resize(n);
-    out.state.resize(n);
-    out.degree.resize(n);
-    out.sampleCount.resize(n);
+    out.resize(moments.model(), n);
     if (n == 0) return {};
 
     const auto& info = m_context->info();
-    const std::size_t budget = gpuOptions.memoryBudget ? gpuOptions.memoryBudget : defaultBudget(info);
+    const std::size_t budget = gpuOptions.memoryBudget ? gpuOptions.memoryBudget : info.defaultMemoryBudget();
     std::size_t chunk = std::max<std::size_t>(1024, budget / kGpuFitBytesPerVertex);
     if (info.maxStorageBlockBytes > 0)  // the moments buffer is the largest
         chunk = std::min(chunk, static_cast<std::size_t>(info.maxStorageBlockBytes) / (19 * sizeof(double)));

@@ -23,6 +23,10 @@ std::string DeviceInfo::describe() const {
     return d;
 }
 
+std::size_t DeviceInfo::defaultMemoryBudget() const {
+    return memoryBytes > 0 ? static_cast<std::size_t>(memoryBytes / 4) : std::size_t{512} << 20;
+}
+
 void Context::readInfo(std::string platform) {
     m_info.platform = std::move(platform);
     m_info.vendor = text(GL_VENDOR);

@@ -4,6 +4,7 @@
 // where it is current. Headers of this module carry no GL types, so that the modules using it stay
 // free of GL headers; only their gpu_*.cpp files include epoxy.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -22,6 +23,8 @@ struct DeviceInfo {
     std::int64_t memoryBytes = 0;  // dedicated memory the driver reports; 0 when it does not say
 
     std::string describe() const;  // "NVIDIA H100 (NVIDIA, 4.6.0 NVIDIA 550.54), 80 GiB"
+    // What one GPU stage may hold at once by default: a quarter of the reported memory, else 512 MiB.
+    std::size_t defaultMemoryBudget() const;
 };
 
 class Context {

@@ -9,23 +9,28 @@ namespace relume::pipeline {
 namespace fs = std::filesystem;
 
 Expected<ColorReport> calibrateFromChart(const fs::path& chartPhoto, const ColorRequest& request, const Job& job) {
-    auto reference = calib::chartReference(request.reference);
-    if (!reference) return std::unexpected(reference.error());
     job.report(0.0, "reading the chart photo");
     auto image = io::loadLinearImage(chartPhoto);
     if (!image) return std::unexpected(image.error());
+    return calibrateFromImage(image->rgb, chartPhoto, request, job);
+}
+
+Expected<ColorReport> calibrateFromImage(const cv::Mat& photo, const fs::path& chartPhoto, const ColorRequest& request,
+                                         const Job& job) {
+    auto reference = calib::chartReference(request.reference);
+    if (!reference) return std::unexpected(reference.error());
     job.checkCancelled();
     job.report(0.2, request.corners ? "measuring the chart" : "finding the chart");
     calib::ChartOptions options;
     options.saturation = request.saturation;
-    auto chart = calib::measureChart(image->rgb, *reference, options, request.corners);
+    auto chart = calib::measureChart(photo, *reference, options, request.corners);
     if (!chart) return fail(chartPhoto.string() + ": " + chart.error().message);
     job.checkCancelled();
     job.report(0.8, "fitting the colour correction");
     auto fit = calib::fitColorCorrection(*chart, *reference, request.model, request.space, request.curve);
     if (!fit) return fail(chartPhoto.string() + ": " + fit.error().message);
     if (request.comparisonImage) {
-        if (auto st = io::writePng8(*request.comparisonImage, chartComparisonImage(image->rgb, *chart, *fit)); !st)
+        if (auto st = io::writePng8(*request.comparisonImage, chartComparisonImage(photo, *chart, *fit)); !st)
             return std::unexpected(st.error());
     }
     job.report(1.0, "colour correction fitted");

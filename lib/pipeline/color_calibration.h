@@ -36,6 +36,9 @@ struct ColorReport {
 // Changes nothing else.
 Expected<ColorReport> calibrateFromChart(const std::filesystem::path& chartPhoto, const ColorRequest& request,
                                          const Job& job = Job::quiet());
+// The same on a photo already read (linear RGB CV_32FC3); chartPhoto names it in messages.
+Expected<ColorReport> calibrateFromImage(const cv::Mat& photo, const std::filesystem::path& chartPhoto,
+                                         const ColorRequest& request, const Job& job = Job::quiet());
 
 // The before/after image: the chart's surroundings as photographed (left) and corrected (right),
 // 8-bit sRGB; each patch's averaged region outlined (green: used, red: not) with its number, and

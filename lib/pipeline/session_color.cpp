@@ -10,11 +10,9 @@ namespace {
 
 // The chart photo must show what the view's camera sees: same size (a chart photo of another
 // view or camera is the usual mistake).
-Status checkChartSize(const fs::path& file, const model::View& view) {
-    auto image = io::loadLinearImage(file);
-    if (!image) return std::unexpected(image.error());
-    if (image->rgb.cols != view.camera.width || image->rgb.rows != view.camera.height)
-        return fail(file.string() + " is " + std::to_string(image->rgb.cols) + "×" + std::to_string(image->rgb.rows) +
+Status checkChartSize(const fs::path& file, const cv::Mat& image, const model::View& view) {
+    if (image.cols != view.camera.width || image.rows != view.camera.height)
+        return fail(file.string() + " is " + std::to_string(image.cols) + "×" + std::to_string(image.rows) +
                     " but view \"" + view.name + "\" has " + std::to_string(view.camera.width) + "×" +
                     std::to_string(view.camera.height) +
                     " photos: a chart photo must come from the view's own camera (a photo of another view?)");
@@ -41,10 +39,14 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
         chartPhoto = p->id;
     } else {
         chartPath = *request.file;
-        if (auto st = checkChartSize(chartPath, v); !st) return std::unexpected(st.error());
     }
+    // Read once: checked here, then measured.
+    auto image = io::loadLinearImage(chartPath);
+    if (!image) return std::unexpected(image.error());
+    if (!request.photoId)
+        if (auto st = checkChartSize(chartPath, image->rgb, v); !st) return std::unexpected(st.error());
 
-    auto report = calibrateFromChart(chartPath, request.color, job);
+    auto report = calibrateFromImage(image->rgb, chartPath, request.color, job);
     if (!report) return std::unexpected(report.error());
 
     model::ColorCorrection correction = report->fit.correction;

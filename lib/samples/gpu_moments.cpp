@@ -45,9 +45,7 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
     for (const auto& c : centerList) centers.insert(centers.end(), {c.x(), c.y(), c.z(), 0.0f});
 
     const auto& info = m_context->info();
-    const std::size_t budget = options.memoryBudget ? options.memoryBudget
-                               : info.memoryBytes > 0 ? static_cast<std::size_t>(info.memoryBytes / 4)
-                                                      : std::size_t{512} << 20;
+    const std::size_t budget = options.memoryBudget ? options.memoryBudget : info.defaultMemoryBudget();
     std::size_t chunk = budget / bytesPerVertex(photos.size());
     if (info.maxStorageBlockBytes > 0) {  // the largest buffers: samples and moments
         const auto block = static_cast<std::size_t>(info.maxStorageBlockBytes);
