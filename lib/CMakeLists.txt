@@ -46,7 +46,7 @@ relume_module(gpu
 
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
-          samples/gpu_moments.cpp
+          samples/gpu_moments.cpp samples/normal_equations.cpp
   DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib
@@ -56,7 +56,7 @@ relume_module(calib
   PRIVATE_DEPS opencv_imgproc opencv_calib3d opencv_mcc)
 
 relume_module(fit
-  SOURCES fit/fitter.cpp fit/coverage.cpp fit/gpu_fitter.cpp
+  SOURCES fit/fitter.cpp fit/basis_fitter.cpp fit/coverage.cpp fit/gpu_fitter.cpp
   DEPS relume::samples relume::gpu
   PRIVATE_DEPS PkgConfig::EPOXY)
 
@@ -86,4 +86,5 @@ relume_module(pipeline
           pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
           pipeline/alignment.cpp pipeline/align_experiments.cpp
           pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp pipeline/guide_experiment.cpp
+          pipeline/model_selection.cpp pipeline/rti_protocol.cpp
   DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)

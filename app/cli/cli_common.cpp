@@ -35,6 +35,19 @@ Job makeJob(const GlobalOptions& options) {
         &cancelFlag(), options.threads);
 }
 
+Expected<model::ReflectanceModel> parseModelOption(const std::string& name) {
+    auto m = model::parseModel(name);
+    if (!m) return fail("--model: unknown model \"" + name + "\"; the models are " + model::modelNameList() +
+                        " (see README \"Reflectance models\")");
+    return *m;
+}
+
+Expected<model::FitDomain> parseDomainOption(const std::string& name) {
+    auto d = model::parseDomain(name);
+    if (!d) return fail("--domain: unknown fit domain \"" + name + "\" (use linear or srgb)");
+    return *d;
+}
+
 Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::string& option) {
     std::istringstream in(text);
     Eigen::Vector3d v;

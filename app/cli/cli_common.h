@@ -11,6 +11,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "pipeline/compute_device.h"
+#include "model/reflectance.h"
 #include "pipeline/session.h"
 
 namespace relume::cli {
@@ -30,6 +31,9 @@ Job makeJob(const GlobalOptions& options);
 
 // "X,Y,Z" → vector; fails with a message naming the option.
 Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::string& option);
+// --model and --domain values, with errors that list what is accepted.
+Expected<model::ReflectanceModel> parseModelOption(const std::string& name);
+Expected<model::FitDomain> parseDomainOption(const std::string& name);
 
 // The compute device of --device; prints the one-line notice of an auto fallback on stderr.
 Expected<pipeline::ComputeDevice> openDevice(const GlobalOptions& options);

@@ -15,6 +15,8 @@
 #include "cli_common.h"
 #include "cmd_bench_align.h"
 #include "cmd_bench_guide.h"
+#include "cmd_bench_rti.h"
+#include "fit/basis_fitter.h"
 #include "fit/fitter.h"
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
@@ -22,6 +24,7 @@
 #include "pipeline/experiments.h"
 #include "samples/gpu_moments.h"
 #include "samples/moments.h"
+#include "samples/normal_equations.h"
 #include "samples/projection.h"
 #include "suggest/next_light.h"
 #include "synth/acquisition.h"
@@ -41,6 +44,7 @@ struct BenchArgs {
     int starts = 0;
     std::vector<int> photos;
     std::string scene, region;
+    std::vector<std::string> items;
 };
 
 // Collects the runs while printing them as usual.
@@ -195,6 +199,26 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(5);
+    // The same for every other model (general normal equations, fit/basis_fitter.h): one photo
+    // added to equations that already hold 20 photos, then the refit of every vertex.
+    for (const auto m : model::allModels()) {
+        if (m == model::ReflectanceModel::Cubic || m == model::ReflectanceModel::CosCubic) continue;
+        const std::string name = "add_photo_refit/" + std::string(model::modelName(m)) + "/" + sizes;
+        benchmark::RegisterBenchmark(name.c_str(), [&, m](benchmark::State& st) {
+            samples::SampleStore first(w->mesh.vertexCount());
+            for (std::size_t i = 0; i < std::min<std::size_t>(20, w->store.photos().size()); ++i)
+                first.add(w->store.photos()[i]);
+            samples::NormalEquations eq;
+            eq.rebuild(m, model::FitDomain::Srgb, w->mesh, first, threads);
+            fit::FitResult r;
+            for (auto _ : st) {
+                eq.add(w->mesh, w->extraPhoto, threads);
+                fit::fitVertices(eq, {}, Job({}, nullptr, threads), r);
+                benchmark::DoNotOptimize(r.coefficients.data());
+            }
+            st.counters["bytes_per_vertex"] = static_cast<double>(eq.memoryBytes()) / w->mesh.vertexCount();
+        })->Unit(benchmark::kMillisecond)->Iterations(3);
+    }
     benchmark::RegisterBenchmark(("project_photo/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
                                  [&](benchmark::State& st) {
                                      samples::ProjectionOptions o;
@@ -283,6 +307,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
 json experimentJson(const pipeline::ExperimentResult& r) {
     json j = {{"name", r.name},
               {"model", r.maxDegree == 0 ? std::string("constant") : std::string(model::modelName(r.model))},
+              {"domain", std::string(model::domainName(r.domain))},
+              {"auto", r.automatic},
               {"fit_photos", r.fitPhotos},
               {"control_photos", r.controlPhotos},
               {"vertices", r.vertices},
@@ -302,8 +328,10 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
     auto print = [&](const pipeline::ExperimentResult& r) {
         out.push_back(experimentJson(r));
         if (a.json) return;
-        std::cout << std::fixed << std::setprecision(2) << std::left << std::setw(22) << r.name << std::setw(10)
-                  << out.back()["model"].get<std::string>() << " photos " << r.fitPhotos << "+" << r.controlPhotos
+        const std::string label = (r.automatic ? "auto: " : "") + out.back()["model"].get<std::string>() + "/" +
+                                  std::string(model::domainName(r.domain));
+        std::cout << std::fixed << std::setprecision(2) << std::left << std::setw(22) << r.name << std::setw(22)
+                  << label << " photos " << r.fitPhotos << "+" << r.controlPhotos
                   << "  fitted " << r.fitted << "/" << r.vertices << "  control PSNR " << r.meanPsnrSrgb
                   << " dB sRGB, " << r.meanPsnrLinear << " dB linear";
         if (r.maxCoefficientError >= 0)
@@ -334,11 +362,13 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
         pipeline::SyntheticExperiment e{"lambert-ggx-bunny", &loaded->mesh, &material, {}};
         e.spec.fitLights = 40;
         e.spec.controlLights = 6;
-        struct Variant { model::ReflectanceModel m; int degree; };
-        for (const Variant v : {Variant{model::ReflectanceModel::CosCubic, 3}, Variant{model::ReflectanceModel::Cubic, 3},
-                                Variant{model::ReflectanceModel::Cubic, 0}}) {
+        struct Variant { model::ReflectanceModel m; int degree; bool automatic; };
+        for (const Variant v : {Variant{model::ReflectanceModel::CosCubic, 3, false}, Variant{model::ReflectanceModel::Cubic, 3, false},
+                                Variant{model::ReflectanceModel::Cubic, 0, false},
+                                Variant{model::ReflectanceModel::CosCubic, 3, true}}) {
             fit::FitOptions fo;
             fo.maxDegree = v.degree;
+            e.autoModel = v.automatic;
             auto r = pipeline::runSyntheticExperiment(work / "ggx", e, v.m, fo, job);
             if (!r) return std::unexpected(r.error());
             print(*r);
@@ -388,6 +418,14 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!guide) return std::unexpected(guide.error());
         result["guide"] = *guide;
     }
+    if (a.only == "rti") {  // minutes of work: only when asked for
+        if (!a.json) std::cout << "== reflectance models on the real RTI sets (RTI protocol) ==\n";
+        const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
+        RtiBenchArgs args{a.quick, a.json, a.items, work, sharedDataFolder()};
+        auto rti = runRtiBench(args, makeJob(g));
+        if (!rti) return std::unexpected(rti.error());
+        result["rti"] = *rti;
+    }
     if (a.json) printJson(result);
     return {};
 }
@@ -398,9 +436,12 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto args = std::make_shared<BenchArgs>();
     auto* c = app.add_subcommand("bench", "measure accuracy (synthetic and real RTI), speed (1M vertices, 114 photos, 24 MP) and alignment (sceaux, synthetic)");
     c->add_flag("--quick", args->quick, "smaller workloads (a smoke run of a few seconds)");
-    c->add_option("--only", args->only, "run only one part: accuracy, speed, align, or guide (the mini-dome\n"
-                                        "experiment: minutes; CSV and PNG into --work, else the current folder)")
-        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide"}));
+    c->add_option("--only", args->only, "run only one part: accuracy, speed, align, guide (the mini-dome\n"
+                                        "experiment: minutes; CSV and PNG into --work, else the current folder),\n"
+                                        "or rti (every model on the real RTI sets, RTI protocol: minutes)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "rti"}));
+    c->add_option("--items", args->items, "rti: RealRTI sets to run (default all eight; item3 with --quick)")
+        ->delimiter(',');
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")
         ->check(CLI::PositiveNumber);
     c->add_option("--photos", args->photos, "align: sceaux photo indices 0-6 (default all, 0 with --quick)")

@@ -31,8 +31,8 @@ Status runDemo(const DemoArgs& a, const GlobalOptions& g) {
     o.controlPhotos = a.control;
     o.width = a.width;
     o.height = a.height;
-    auto m = model::parseModel(a.model);
-    if (!m) return fail("--model: unknown model \"" + a.model + "\" (use cubic or cos-cubic)");
+    auto m = parseModelOption(a.model);
+    if (!m) return std::unexpected(m.error());
     o.model = *m;
     auto r = pipeline::runDemo(o, makeJob(g));
     if (!r) return std::unexpected(r.error());
@@ -79,7 +79,7 @@ void addDemoCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--control", args->control, "control photos of the synthetic acquisition")->check(CLI::PositiveNumber);
     c->add_option("--width", args->width, "synthetic photo width")->check(CLI::Range(16, 8192));
     c->add_option("--height", args->height, "synthetic photo height")->check(CLI::Range(16, 8192));
-    c->add_option("--model", args->model, "reflectance model: cos-cubic (default) or cubic");
+    c->add_option("--model", args->model, "reflectance model (default cos-cubic): " + model::modelNameList());
     c->add_flag("--json", args->json, "machine-readable output");
     c->callback([args, &g, &code] { code = runCommand([&] { return runDemo(*args, g); }); });
 }

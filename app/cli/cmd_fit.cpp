@@ -11,6 +11,7 @@
 #include "io/project_file.h"
 #include "model/light.h"
 #include "pipeline/model_export.h"
+#include "pipeline/model_selection.h"
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
 #include "render/relight_renderer.h"
@@ -22,7 +23,8 @@ using nlohmann::json;
 namespace {
 
 struct FitArgs {
-    std::string project, model;
+    std::string project, model, domain;
+    int folds = 10;
     bool json = false;
 };
 struct RenderArgs {
@@ -64,10 +66,25 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
     const auto& device = opened->device;
-    if (!a.model.empty()) {
-        auto m = model::parseModel(a.model);
-        if (!m) return fail("--model: unknown model \"" + a.model + "\" (use cubic or cos-cubic)");
-        if (auto st = s->setModel(*m); !st) return st;
+    std::optional<model::FitDomain> domain;
+    if (!a.domain.empty()) {
+        auto d = parseDomainOption(a.domain);
+        if (!d) return std::unexpected(d.error());
+        domain = *d;
+    }
+    std::optional<model::ModelSelection> selection;
+    if (a.model == "auto") {
+        pipeline::ModelSelectionOptions so;
+        so.folds = a.folds;
+        if (domain)
+            for (auto m : model::allModels()) so.candidates.push_back({m, *domain});
+        auto chosen = pipeline::selectModel(*s, so, makeJob(g));
+        if (!chosen) return std::unexpected(chosen.error());
+        selection = *chosen;
+    } else if (!a.model.empty() || domain) {
+        auto m = a.model.empty() ? Expected<model::ReflectanceModel>(s->project().settings.model) : parseModelOption(a.model);
+        if (!m) return std::unexpected(m.error());
+        if (auto st = s->setModel(*m, domain); !st) return st;
     }
     const auto start = std::chrono::steady_clock::now();
     pipeline::FitSummary summary;
@@ -75,6 +92,7 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
     if (!fit) return std::unexpected(fit.error());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const auto model = s->project().settings.model;
+    const auto& settings = s->project().settings;
     if (summary.photosUsed == 0)
         return fail("no fit photo with a light in " + a.project + "; add photos with `relume add-photo --light/--lp`");
     std::vector<pipeline::ViewCoverage> coverage;
@@ -82,11 +100,24 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
         coverage.push_back(s->coverage(static_cast<int>(v), *fit, makeJob(g)));
     if (a.json) {
         json j = fitSummaryJson(summary, model, s->mesh().vertexCount());
+        j["domain"] = std::string(model::domainName(settings.domain));
+        j["floats_per_vertex"] = model::modelInfo(model).floats();
+        j["model_selection"] = settings.selection ? io::modelSelectionToJson(*settings.selection) : json(nullptr);
         j["seconds"] = seconds;
         j["coverage"] = coverageJson(coverage);
         printJson(j);
     } else {
-        std::cout << "fitted " << model::modelName(model) << " from " << summary.photosUsed << " photos ("
+        if (selection) {
+            std::cout << "model chosen by " << selection->folds << "-fold cross-validation over the fit photos ("
+                      << selection->samples << " held-out samples), PSNR of the held-out samples in sRGB:\n";
+            for (const auto& c : selection->scores)
+                std::cout << "  " << std::left << std::setw(10) << model::modelName(c.model) << std::setw(7)
+                          << model::domainName(c.domain) << std::right << std::setw(3)
+                          << model::modelInfo(c.model).floats() << " floats  " << std::fixed << std::setprecision(2)
+                          << c.heldOutPsnrSrgb << " dB\n";
+        }
+        std::cout << "fitted " << model::modelName(model) << " (" << model::domainName(settings.domain) << ", "
+                  << model::modelInfo(model).floats() << " floats a vertex) from " << summary.photosUsed << " photos ("
                   << summary.photosProjected << " projected, " << summary.photosFromCache << " cached, "
                   << summary.photosFailed << " failed), " << summary.samples << " samples in "
                   << std::fixed << std::setprecision(2) << seconds << " s on the " << device.description << "\n"
@@ -214,7 +245,13 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto fitArgs = std::make_shared<FitArgs>();
     auto* cFit = app.add_subcommand("fit", "project the fit photos onto the mesh (cached) and fit every vertex");
     cFit->add_option("project", fitArgs->project, "project folder")->required();
-    cFit->add_option("--model", fitArgs->model, "switch the project's model: cos-cubic or cubic");
+    cFit->add_option("--model", fitArgs->model, "switch the project's model: " + model::modelNameList() +
+                                                    ", or auto: the best\nby k-fold cross-validation over the fit photos "
+                                                    "(recorded in the project)");
+    cFit->add_option("--domain", fitArgs->domain, "what the model predicts: linear (RGB) or srgb (encoded values);\n"
+                                                  "with --model auto, only candidates in this domain");
+    cFit->add_option("--folds", fitArgs->folds, "--model auto: folds of the cross-validation (default 10)")
+        ->check(CLI::Range(2, 20));
     cFit->add_flag("--json", fitArgs->json, "machine-readable output");
     cFit->callback([fitArgs, &g, &code] { code = runCommand([&] { return runFit(*fitArgs, g); }); });
 

@@ -37,6 +37,7 @@ struct AddPhotoArgs {
 struct ImportRtiArgs {
     std::string project, rti, mesh, camera, model = "cos-cubic";
     int controlEvery = 0, step = 1;
+    std::vector<int> controlAt;
     bool json = false;
 };
 
@@ -45,12 +46,6 @@ struct InfoArgs {
     std::optional<std::string> device;  // --device [auto|gpu|cpu]: describe the compute device
     bool json = false;
 };
-
-Expected<model::ReflectanceModel> parseModelOption(const std::string& name) {
-    auto m = model::parseModel(name);
-    if (!m) return fail("--model: unknown model \"" + name + "\" (use cubic or cos-cubic)");
-    return *m;
-}
 
 Status runNew(const NewArgs& a) {
     auto m = parseModelOption(a.model);
@@ -127,6 +122,7 @@ Status runImportRti(const ImportRtiArgs& a, const GlobalOptions& g) {
     if (!a.mesh.empty()) o.mesh = fs::path(a.mesh);
     if (!a.camera.empty()) o.camera = fs::path(a.camera);
     o.controlEvery = a.controlEvery;
+    o.controlAt = a.controlAt;
     o.step = a.step;
     o.settings.model = *m;
     auto r = pipeline::importRti(a.project, a.rti, o, makeJob(g));
@@ -221,7 +217,8 @@ void addProjectCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto* cNew = app.add_subcommand("new", "create a project folder NAME.relume with a copy of the mesh");
     cNew->add_option("project", newArgs->project, "project folder to create (NAME.relume)")->required();
     cNew->add_option("--mesh", newArgs->mesh, "the object's mesh: PLY, OBJ, OFF or STL")->required();
-    cNew->add_option("--model", newArgs->model, "reflectance model: cos-cubic (default) or cubic (the paper's)");
+    cNew->add_option("--model", newArgs->model, "reflectance model (default cos-cubic; cubic is the paper's): " +
+                                                    model::modelNameList());
     cNew->add_flag("--json", newArgs->json, "machine-readable output");
     cNew->callback([newArgs, &code] { code = runCommand([&] { return runNew(*newArgs); }); });
 
@@ -270,7 +267,13 @@ void addProjectCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cRti->add_option("--control-every", rtiArgs->controlEvery, "make every K-th photo a control photo (0: none)")
         ->check(CLI::NonNegativeNumber);
     cRti->add_option("--step", rtiArgs->step, "relief mesh: one vertex every STEP pixels")->check(CLI::PositiveNumber);
-    cRti->add_option("--model", rtiArgs->model, "reflectance model: cos-cubic (default) or cubic");
+    cRti->add_option("--model", rtiArgs->model, "reflectance model (default cos-cubic): " + model::modelNameList() +
+                                                    "; `relume fit --model auto` chooses one");
+    cRti->add_option("--control-at", rtiArgs->controlAt,
+                     "hold out the photos at these 0-based .lp positions (counting entries whose image\n"
+                     "exists) as control photos, e.g. 2,8,14,20,26,32,38,44 (the RTI comparison protocol)")
+        ->delimiter(',')
+        ->check(CLI::NonNegativeNumber);
     cRti->add_flag("--json", rtiArgs->json, "machine-readable output");
     cRti->callback([rtiArgs, &g, &code] { code = runCommand([&] { return runImportRti(*rtiArgs, g); }); });
 

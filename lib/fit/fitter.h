@@ -25,13 +25,18 @@ struct FitOptions {
     double ridge = 1e-9;     // added to the normalised normal matrix's diagonal (its scale is 1)
     double minPivot = 1e-8;  // smallest LDLᵀ pivot relative to the largest before degree falls
     int maxDegree = 3;       // 0 gives the per-vertex mean colour (a baseline for comparisons)
+    // The other models (fit/basis_fitter.h), on the unit-diagonal system: ridge, smallest pivot.
+    double basisRidge = 1e-9;
+    double lobeRidge = 1e-3;  // on the specular lobe terms (ModelInfo::firstLobe)
+    double basisMinPivot = 1e-5;
 };
 
 struct FitResult {
     model::ReflectanceModel model = model::ReflectanceModel::CosCubic;
+    model::FitDomain domain = model::FitDomain::Linear;
     std::vector<model::Coefficients> coefficients;
     std::vector<VertexState> state;
-    std::vector<std::uint8_t> degree;
+    std::vector<std::uint8_t> degree;  // polynomial degree, or the level fitted (ModelInfo::levels)
     std::vector<std::uint16_t> sampleCount;  // saturates at 65535
 
     std::size_t count(VertexState s) const;

@@ -69,6 +69,7 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     m_program.set("uMinPivot", options.minPivot);
     m_program.set("uMaxDegree", options.maxDegree);
     std::vector<std::int32_t> degrees(chunk);
+    std::vector<float> coefficients(chunk * 12);  // the shader's 12 floats a vertex, packed
     m_lastChunk = chunk;
     m_lastChunks = 0;
     for (std::size_t begin = 0; begin < n; begin += chunk) {
@@ -84,12 +85,14 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
         b.degrees.bindStorage(3);
         m_program.set("uCount", static_cast<std::uint32_t>(count));
         m_program.dispatch(count);
-        if (auto st = b.coefficients.download(0, count * 12 * sizeof(float), out.coefficients.data() + begin); !st) return st;
+        if (auto st = b.coefficients.download(0, count * 12 * sizeof(float), coefficients.data()); !st) return st;
         if (auto st = b.degrees.download(0, count * sizeof(std::int32_t), degrees.data()); !st) return st;
         for (std::size_t i = 0; i < count; ++i) {
             const std::size_t v = begin + i;
             const std::int32_t d = degrees[i];
             const std::uint32_t samples = moments.sampleCount(v);
+            out.coefficients[v].fill(0.0f);
+            std::copy_n(&coefficients[i * 12], 12, out.coefficients[v].begin());
             out.degree[v] = static_cast<std::uint8_t>(std::max(d, 0));
             out.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(samples, 65535));
             out.state[v] = vertexState(d, options.maxDegree);

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "io/atomic_file.h"
+#include "model/tangent_frame.h"
 
 namespace relume::io {
 
@@ -27,26 +28,41 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
     std::string out;
     out += "ply\nformat binary_little_endian 1.0\n";
     if (d) {
-        out += "comment relume model " + std::string(model::modelName(d->model)) + "\n";
-        out += "comment relume coefficients c0..c3 of the polynomial in x = R.E per channel, linear RGB\n";
+        const auto& info = model::modelInfo(d->model);
+        out += "comment relume model " + std::string(info.name) + "\n";
+        out += "comment relume domain " + std::string(model::domainName(d->domain)) + "\n";
+        out += "comment relume formula " + std::string(info.formula) + "\n";
+        if (d->model == model::ReflectanceModel::Cubic || d->model == model::ReflectanceModel::CosCubic)
+            out += "comment relume coefficients c0..c3 of the polynomial in x = R.E per channel, " +
+                   std::string(d->domain == model::FitDomain::Linear ? "linear RGB" : "sRGB values") + "\n";
         out += "comment relume state 0 unobserved, 1 under-determined, 2 fitted\n";
         for (const auto& c : d->comments) out += "comment relume " + c + "\n";
     }
     out += "element vertex " + std::to_string(n) + "\n";
     for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out += std::string("property float ") + p + "\n";
+    const bool tangents = d && model::usesTangentFrame(d->model);
+    const int floats = d ? model::modelInfo(d->model).floats() : 0;
     if (d) {
-        for (const char ch : {'r', 'g', 'b'})
-            for (int k = 0; k < 4; ++k) out += std::string("property float relume_") + ch + std::to_string(k) + "\n";
+        if (tangents)
+            for (const char* p : {"tx", "ty", "tz", "relume_frame_nx", "relume_frame_ny", "relume_frame_nz"})
+                out += std::string("property float ") + p + "\n";
+        for (const auto& name : model::coefficientNames(d->model)) out += "property float " + name + "\n";
         out += "property uchar relume_state\nproperty ushort relume_samples\n";
     }
     out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
     out += "property list uchar int vertex_indices\nend_header\n";
-    out.reserve(out.size() + n * (6 * 4 + (d ? 12 * 4 + 3 : 0)) + mesh.triangles.size() * 13);
+    out.reserve(out.size() + n * (6 * 4 + (d ? (floats + 3) * 4 + 3 : 0)) + mesh.triangles.size() * 13);
     for (std::size_t v = 0; v < n; ++v) {
         for (int k = 0; k < 3; ++k) put(out, mesh.positions[v][k]);
         for (int k = 0; k < 3; ++k) put(out, mesh.normals[v][k]);
         if (!d) continue;
-        for (float c : d->coefficients[v]) put(out, c);
+        if (tangents) {
+            const auto& frameNormal = mesh.frameNormal(v);
+            const auto t = model::tangentFrame(frameNormal).t;
+            for (int k = 0; k < 3; ++k) put(out, t[k]);
+            for (int k = 0; k < 3; ++k) put(out, frameNormal[k]);
+        }
+        for (int k = 0; k < floats; ++k) put(out, d->coefficients[v][k]);
         put(out, d->state[v]);
         put(out, d->samples[v]);
     }

@@ -1,9 +1,11 @@
 #pragma once
 // Export of the fitted model as binary little-endian PLY (README "PLY output"): per vertex
-// `x y z nx ny nz`, the 12 coefficients `relume_r0..relume_r3 relume_g0..relume_g3
-// relume_b0..relume_b3` (float: c0..c3 of the model's polynomial in x = R·E, linear RGB),
-// `relume_state` (uchar: 0 unobserved, 1 under-determined, 2 fitted), `relume_samples` (ushort),
-// then the faces; the header says `comment relume model <name>`.
+// `x y z nx ny nz`, for models read in the local frame its tangent `tx ty tz` and z axis
+// `relume_frame_nx relume_frame_ny relume_frame_nz` (the normal, or the view axis), the model's
+// coefficients (float, model::coefficientNames: `relume_r0..relume_b3` for the polynomial
+// models), `relume_state` (uchar: 0 unobserved, 1 under-determined, 2 fitted), `relume_samples`
+// (ushort), then the faces; the header says `comment relume model <name>`, the domain and the
+// formula.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -18,6 +20,7 @@ namespace relume::io {
 struct PlyModel {
     const model::Mesh& mesh;
     model::ReflectanceModel model;
+    model::FitDomain domain = model::FitDomain::Linear;
     const std::vector<model::Coefficients>& coefficients;
     const std::vector<std::uint8_t>& state;
     const std::vector<std::uint16_t>& samples;

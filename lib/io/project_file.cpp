@@ -174,6 +174,25 @@ Expected<model::Project> projectFromJson(const json& j) {
         auto model = model::parseModel(s.value("model", "cos-cubic"));
         if (!model) return fail("unknown reflectance model in settings");
         p.settings.model = *model;
+        const std::string frame = s.value("basis_frame", "normal");
+        if (frame != "normal" && frame != "view") return fail("unknown basis_frame in settings (normal or view)");
+        p.settings.frame = frame == "view" ? model::BasisFrame::View : model::BasisFrame::Normal;
+        auto domain = model::parseDomain(s.value("domain", "linear"));
+        if (!domain) return fail("unknown fit domain in settings (linear or srgb)");
+        p.settings.domain = *domain;
+        if (s.contains("model_selection") && !s["model_selection"].is_null()) {
+            const json& sel = s["model_selection"];
+            model::ModelSelection selection;
+            selection.folds = sel.at("folds").get<int>();
+            selection.samples = sel.at("samples").get<std::size_t>();
+            for (const auto& c : sel.at("scores")) {
+                auto m = model::parseModel(c.at("model").get<std::string>());
+                auto d = model::parseDomain(c.at("domain").get<std::string>());
+                if (!m || !d) return fail("unknown model or domain in settings.model_selection");
+                selection.scores.push_back({*m, *d, c.at("held_out_psnr_srgb").get<double>()});
+            }
+            p.settings.selection = std::move(selection);
+        }
         p.settings.saturation = s.value("saturation", p.settings.saturation);
         p.settings.ambient = s.value("ambient", p.settings.ambient);
         p.settings.depthMapSize = s.value("depth_map_size", p.settings.depthMapSize);
@@ -223,8 +242,20 @@ json projectToJson(const model::Project& p) {
             {"next_photo_id", p.nextPhotoId}};
 }
 
+json modelSelectionToJson(const model::ModelSelection& sel) {
+    json scores = json::array();
+    for (const auto& c : sel.scores)
+        scores.push_back({{"model", std::string(model::modelName(c.model))},
+                          {"domain", std::string(model::domainName(c.domain))},
+                          {"held_out_psnr_srgb", c.heldOutPsnrSrgb}});
+    return {{"folds", sel.folds}, {"samples", sel.samples}, {"scores", scores}};
+}
+
 json settingsToJson(const model::Settings& s) {
     return {{"model", std::string(model::modelName(s.model))},
+            {"domain", std::string(model::domainName(s.domain))},
+            {"basis_frame", s.frame == model::BasisFrame::View ? "view" : "normal"},
+            {"model_selection", s.selection ? modelSelectionToJson(*s.selection) : json(nullptr)},
             {"saturation", s.saturation},
             {"ambient", s.ambient},
             {"depth_map_size", s.depthMapSize}};

@@ -18,6 +18,7 @@ constexpr const char* kManifestName = "project.json";
 Expected<model::Project> projectFromJson(const nlohmann::json& j);
 // The "settings" object of the manifest (also what `relume info --json` shows).
 nlohmann::json settingsToJson(const model::Settings& s);
+nlohmann::json modelSelectionToJson(const model::ModelSelection& selection);
 // A sphere outline as the manifest stores it: {"center":[x,y],"radius","rim_residual",
 // "rim_points","ellipse":null|{"a","b","angle"}} (pixels, radians).
 nlohmann::json sphereToJson(const model::SphereOutline& o);

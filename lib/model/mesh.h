@@ -16,8 +16,12 @@ struct Mesh {
     std::vector<Vec3f> positions;
     std::vector<Vec3f> normals;  // one per position
     std::vector<Triangle> triangles;
+    // The z axis of each vertex's basis frame (model/reflectance.h), when it is not the normal
+    // (Settings::frame); empty: the normals. Derived from the project, never stored in mesh files.
+    std::vector<Vec3f> frameNormals;
 
     std::size_t vertexCount() const { return positions.size(); }
+    const Vec3f& frameNormal(std::size_t v) const { return frameNormals.empty() ? normals[v] : frameNormals[v]; }
 };
 
 struct Bounds {

@@ -46,8 +46,30 @@ struct Photo {
     std::string message;       // why it failed, or a calibration note
 };
 
+// The record of `fit --model auto` (pipeline/model_selection.h): every candidate's held-out
+// figure on the fit photos (k-fold by photo; control photos never take part).
+struct ModelScore {
+    ReflectanceModel model = ReflectanceModel::CosCubic;
+    FitDomain domain = FitDomain::Linear;
+    double heldOutPsnrSrgb = 0;  // dB, over the held-out samples, sRGB-encoded values
+};
+struct ModelSelection {
+    int folds = 0;
+    std::size_t samples = 0;        // held-out samples scored per candidate
+    std::vector<ModelScore> scores;  // best first; the first is the chosen model
+};
+
+// The z axis of the frame in which the basis models read the light (model/tangent_frame.h):
+// each vertex's normal, or the first view's direction towards its camera for every vertex (an RTI
+// relief: the frame RTI tools use, so that the relief's own slopes are what the basis models and
+// lamps at low elevation never fall below a tilted vertex's horizon).
+enum class BasisFrame { Normal, View };
+
 struct Settings {
     ReflectanceModel model = ReflectanceModel::CosCubic;
+    BasisFrame frame = BasisFrame::Normal;
+    FitDomain domain = FitDomain::Linear;   // what the model predicts: linear RGB or sRGB values
+    std::optional<ModelSelection> selection;  // present when the model was chosen automatically
     double saturation = 0.98;  // a sample is dropped when any linear channel is ≥ this
     double ambient = 0.0;      // rendered colour in shadow = ambient × polynomial part
     int depthMapSize = 2048;   // longest side of depth and shadow maps, pixels

@@ -4,6 +4,7 @@
 
 #include "io/mesh_io.h"
 #include "io/ply_export.h"
+#include "pipeline/model_selection.h"
 #include "pipeline/rti_import.h"
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
@@ -18,6 +19,8 @@ ExperimentResult summarise(const std::string& name, const Session& s, const fit:
     ExperimentResult r;
     r.name = name;
     r.model = fit.model;
+    r.domain = fit.domain;
+    r.automatic = s.project().settings.selection.has_value();
     r.maxDegree = o.maxDegree;
     for (const auto& p : s.project().photos) {
         r.fitPhotos += p.role == model::PhotoRole::Fit;
@@ -56,6 +59,8 @@ Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const 
         return std::unexpected(r.error());
     if (auto r = s->addPhotos(*view, files->controlPhotos, lights, model::PhotoRole::Control, job); !r)
         return std::unexpected(r.error());
+    if (e.autoModel)
+        if (auto chosen = selectModel(*s, {}, job); !chosen) return std::unexpected(chosen.error());
     auto fit = s->fit(job, nullptr, fitOptions);
     if (!fit) return std::unexpected(fit.error());
     auto v = validate(*s, *fit, {}, job);
@@ -66,7 +71,7 @@ Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const 
         r.maxCoefficientError = 0;
         for (std::size_t i = 0; i < fit->vertexCount(); ++i) {
             if (fit->state[i] != fit::VertexState::Fitted) continue;
-            for (int k = 0; k < model::kCoefficientsPerVertex; ++k)
+            for (int k = 0; k < model::modelInfo(model).floats(); ++k)
                 r.maxCoefficientError = std::max(
                     r.maxCoefficientError,
                     static_cast<double>(std::abs(fit->coefficients[i][k] - exact->coefficients()[i][k])));

@@ -21,6 +21,8 @@ struct ExperimentResult {
     int maxDegree = 3;
     std::size_t fitPhotos = 0, controlPhotos = 0, vertices = 0;
     std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
+    model::FitDomain domain = model::FitDomain::Linear;
+    bool automatic = false;  // the model was chosen by `auto`
     double meanPsnrSrgb = 0, meanPsnrLinear = 0;
     // Only for materials that are exactly a model: largest |fitted − true| coefficient over the
     // fitted vertices, and the number of fitted vertices compared.
@@ -34,6 +36,7 @@ struct SyntheticExperiment {
     const model::Mesh* mesh;
     const synth::Material* material;
     synth::AcquisitionSpec spec;
+    bool autoModel = false;  // `fit --model auto` before the fit (the call's model is the start)
 };
 
 Expected<ExperimentResult> runSyntheticExperiment(const std::filesystem::path& folder,

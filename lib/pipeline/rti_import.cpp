@@ -117,7 +117,11 @@ Expected<RtiImportResult> importRti(const fs::path& projectFolder, const fs::pat
                         " vertices");
     }
 
-    auto session = Session::create(projectFolder, meshFile, options.settings);
+    model::Settings settings = options.settings;
+    // A relief is a height field seen from its camera: the basis models read the light in the
+    // camera's frame, as RTI tools do (model::BasisFrame).
+    if (relief) settings.frame = model::BasisFrame::View;
+    auto session = Session::create(projectFolder, meshFile, settings);
     if (!tempFolder.empty()) fs::remove_all(tempFolder, ec);
     if (!session) return std::unexpected(session.error());
     auto cleanup = [&](const Error& e) -> Expected<RtiImportResult> {
@@ -128,7 +132,9 @@ Expected<RtiImportResult> importRti(const fs::path& projectFolder, const fs::pat
     if (!view) return cleanup(view.error());
     std::vector<fs::path> fitFiles, controlFiles;
     for (std::size_t i = 0; i < files.size(); ++i) {
-        const bool control = options.controlEvery > 0 && (i + 1) % options.controlEvery == 0;
+        const bool control =
+            (options.controlEvery > 0 && (i + 1) % options.controlEvery == 0) ||
+            std::find(options.controlAt.begin(), options.controlAt.end(), static_cast<int>(i)) != options.controlAt.end();
         (control ? controlFiles : fitFiles).push_back(files[i]);
     }
     const LightSource source{std::nullopt, *lpPath};

@@ -18,6 +18,8 @@ namespace relume::pipeline {
 struct RtiImportOptions {
     std::optional<std::filesystem::path> mesh, camera;  // both or neither
     int controlEvery = 0;  // every k-th photo (k−1, 2k−1, …) becomes a control photo; 0: none
+    // Or these positions (0-based, in .lp order, counting only entries whose image exists).
+    std::vector<int> controlAt;
     int step = 1;          // relief mesh: one vertex every `step` pixels
     model::Settings settings;
 };

@@ -16,6 +16,7 @@
 #include "pipeline/light_detection.h"
 #include "io/project_file.h"
 #include "model/light.h"
+#include "fit/basis_fitter.h"
 #include "fit/coverage.h"
 #include "raster/views.h"
 #include "render/coverage_image.h"
@@ -27,7 +28,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when the projection changes what it keeps, so that old caches are rebuilt.
-constexpr std::uint64_t kProjectionVersion = 2;
+constexpr std::uint64_t kProjectionVersion = 3;
 
 std::uint64_t meshFingerprint(const model::Mesh& m) {
     std::uint64_t h = samples::fingerprint(m.positions.data(), m.positions.size() * sizeof(model::Vec3f));
@@ -65,6 +66,7 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     s.m_meshReport = loaded->report;
     s.m_meshFingerprint = meshFingerprint(s.m_mesh);
     s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
+    s.updateBasisFrame();
     Status st = io::copyFileAtomic(meshFile, folder / s.m_project.meshFile);
     if (st) st = s.save();
     if (!st) {
@@ -87,7 +89,19 @@ Expected<Session> Session::open(const fs::path& folder) {
     s.m_meshReport = loaded->report;
     s.m_meshFingerprint = meshFingerprint(s.m_mesh);
     s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
+    s.updateBasisFrame();
     return s;
+}
+
+void Session::updateBasisFrame() {
+    std::vector<model::Vec3f> frame;
+    if (m_project.settings.frame == model::BasisFrame::View && !m_project.views.empty()) {
+        // Towards the camera: −(the optical axis) in the world, Rᵀ (0, 0, −1).
+        const Eigen::Vector3f axis = (m_project.views.front().camera.R.transpose() * Eigen::Vector3d(0, 0, -1)).cast<float>();
+        frame.assign(m_mesh.vertexCount(), axis.normalized());
+    }
+    if (frame != m_mesh.frameNormals) m_momentsValid = false;
+    m_mesh.frameNormals = std::move(frame);
 }
 
 Status Session::save() { return io::saveProject(m_folder, m_project); }
@@ -117,6 +131,7 @@ Expected<int> Session::addView(const model::Camera& camera, std::string name) {
         m_project.views.pop_back();
         return std::unexpected(st.error());
     }
+    updateBasisFrame();
     return static_cast<int>(m_project.views.size() - 1);
 }
 
@@ -138,6 +153,7 @@ Status Session::setCamera(int view, const model::Camera& camera, std::string sou
         return st;
     }
     dropSamplesOfView(view);
+    updateBasisFrame();
     return {};
 }
 
@@ -258,13 +274,25 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
     return result;
 }
 
-Status Session::setModel(model::ReflectanceModel m) {
-    if (m_project.settings.model == m) return {};
+Status Session::setModel(model::ReflectanceModel m, std::optional<model::FitDomain> domain,
+                         std::optional<model::ModelSelection> selection) {
+    const model::FitDomain d = domain.value_or(m_project.settings.domain);
+    if (m_project.settings.model == m && m_project.settings.domain == d && !selection &&
+        !m_project.settings.selection)
+        return {};
     const model::Settings before = m_project.settings;
+    // Shadow-fitting models keep other samples (samples/projection.h): the photos are re-projected.
+    const bool resample = model::modelInfo(m).fitsShadows != model::modelInfo(before.model).fitsShadows;
     m_project.settings.model = m;
+    m_project.settings.domain = d;
+    m_project.settings.selection = std::move(selection);
     if (auto st = save(); !st) {
         m_project.settings = before;
         return st;
+    }
+    if (resample) {
+        m_store = samples::SampleStore(m_mesh.vertexCount());
+        m_momentsValid = false;
     }
     return {};
 }
@@ -273,6 +301,7 @@ samples::ProjectionOptions Session::projectionOptions(int view) const {
     samples::ProjectionOptions o;
     o.saturation = m_project.settings.saturation;
     o.depthMapSize = m_project.settings.depthMapSize;
+    o.keepShadowed = model::modelInfo(m_project.settings.model).fitsShadows;
     const auto& v = m_project.views.at(view);
     if (!v.spheres.empty()) {
         o.mask = cv::Mat(v.camera.height, v.camera.width, CV_8U, cv::Scalar(0));
@@ -298,7 +327,7 @@ std::uint64_t Session::cacheKey(const model::Photo& p) const {
     key << kProjectionVersion << '|' << m_meshFingerprint << '|' << p.file << '|'
         << io::cameraToJson(m_project.views[p.view].camera).dump() << '|' << p.light->x() << ','
         << p.light->y() << ',' << p.light->z() << '|' << m_project.settings.saturation << '|'
-        << m_project.settings.depthMapSize;
+        << m_project.settings.depthMapSize << '|' << model::modelInfo(m_project.settings.model).fitsShadows;
     for (const auto& sphere : m_project.views[p.view].spheres) key << '|' << io::sphereToJson(sphere).dump();
     if (const auto& color = m_project.views[p.view].color) key << '|' << io::colorCorrectionToJson(*color).dump();
     std::error_code ec;
@@ -393,7 +422,7 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
     auto fitted = fitMoments(options, job);
     if (!fitted) return std::unexpected(fitted.error());
     fit::FitResult r = std::move(*fitted);
-    s->device = m_gpuFitter ? "gpu" : "cpu";
+    s->device = m_gpuFitter && usesMoments() ? "gpu" : "cpu";
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
     s->unobserved = r.count(fit::VertexState::Unobserved);
@@ -413,8 +442,13 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     bool fromCache = false;
     auto s = samplesFor(*p, job, &fromCache);
     if (!s) return std::unexpected(s.error());
-    if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
-    m_moments.add(m_mesh, *s, job.threads());
+    if (usesMoments()) {
+        if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
+        m_moments.add(m_mesh, *s, job.threads());
+    } else {
+        if (const auto* old = m_store.find(photoId)) m_equations.subtract(m_mesh, *old, job.threads());
+        m_equations.add(m_mesh, *s, job.threads());
+    }
     m_store.add(std::move(*s));
     return fitMoments({}, job);
 }
@@ -430,8 +464,26 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     return {};
 }
 
+bool Session::usesMoments() const {
+    const auto m = m_project.settings.model;
+    return (m == model::ReflectanceModel::Cubic || m == model::ReflectanceModel::CosCubic) &&
+           m_project.settings.domain == model::FitDomain::Linear;
+}
+
 Status Session::refreshMoments(const Job& job) {
-    if (m_momentsValid && m_moments.model() == m_project.settings.model) return {};
+    const model::Settings& settings = m_project.settings;
+    if (!usesMoments()) {
+        if (m_momentsValid && m_equations.model() == settings.model && m_equations.domain() == settings.domain &&
+            m_equations.vertexCount() == m_mesh.vertexCount())
+            return {};
+        m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
+        m_moments = samples::Moments();  // only one set of accumulators is held
+        m_momentsValid = true;
+        return {};
+    }
+    if (m_momentsValid && m_moments.model() == settings.model && m_moments.vertexCount() == m_mesh.vertexCount())
+        return {};
+    m_equations = samples::NormalEquations();
     if (m_gpuMoments) {
         samples::GpuMomentsOptions o;
         o.memoryBudget = m_gpuOptions.memoryBudget;
@@ -445,6 +497,10 @@ Status Session::refreshMoments(const Job& job) {
 
 Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, const Job& job) {
     fit::FitResult r;
+    if (!usesMoments()) {
+        fit::fitVertices(m_equations, options, job, r);
+        return r;
+    }
     if (!m_gpuFitter) {
         fit::fitVertices(m_moments, options, job, r);
         return r;

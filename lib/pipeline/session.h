@@ -27,6 +27,7 @@
 #include "pipeline/color_calibration.h"
 #include "samples/gpu_moments.h"
 #include "samples/moments.h"
+#include "samples/normal_equations.h"
 #include "samples/projection.h"
 #include "samples/sample_store.h"
 #include "suggest/next_light.h"
@@ -162,7 +163,10 @@ public:
     Expected<AddPhotosResult> addPhotos(int view, const std::vector<std::filesystem::path>& files,
                                         const LightSource& lights, model::PhotoRole role,
                                         const Job& job = Job::quiet());
-    Status setModel(model::ReflectanceModel m);
+    // The reflectance model of the next fits; the domain is kept when not given. A selection is
+    // the record of `fit --model auto`; choosing a model by hand clears it.
+    Status setModel(model::ReflectanceModel m, std::optional<model::FitDomain> domain = std::nullopt,
+                    std::optional<model::ModelSelection> selection = std::nullopt);
 
     // Colour calibration (README "Colour calibration"). calibrateColor measures the chart, fits
     // the correction and stores it in the view; the view's photos are re-projected at the next
@@ -227,14 +231,21 @@ private:
     io::MeshReport m_meshReport;
     std::uint64_t m_meshFingerprint = 0;
     samples::SampleStore m_store;
-    samples::Moments m_moments;   // kept between refits (its storage is reused)
-    bool m_momentsValid = false;  // m_moments matches m_store and m_moments.model()
+    // The accumulated normal equations of the project's model, kept between refits: the moments
+    // for the polynomial models in linear RGB (the GPU's path too), the general normal equations
+    // for every other model and domain.
+    samples::Moments m_moments;   // its storage is reused
+    samples::NormalEquations m_equations;
+    bool m_momentsValid = false;  // the active one matches m_store and the project's model
+    bool usesMoments() const;
+    // Sets m_mesh.frameNormals from Settings::frame (the first view's axis, or none).
+    void updateBasisFrame();
     std::optional<fit::GpuFitter> m_gpuFitter;
     std::optional<samples::GpuMoments> m_gpuMoments;
     fit::GpuFitOptions m_gpuOptions;
-    // m_moments rebuilt from the store if stale, on the GPU when one is in use.
+    // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);
-    // The per-vertex fit of m_moments, on the GPU when one is in use.
+    // The per-vertex fit of the active accumulators, the moments on the GPU when one is in use.
     Expected<fit::FitResult> fitMoments(const fit::FitOptions& options, const Job& job);
 };
 

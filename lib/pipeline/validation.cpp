@@ -1,14 +1,45 @@
 #include "pipeline/validation.h"
 
+#include <cmath>
+
 #include "io/image_io.h"
+#include "model/color.h"
 #include "pipeline/color_calibration.h"
 #include "render/relight_renderer.h"
 
 namespace relume::pipeline {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The pixels compared under ValidationOptions::allPixels: every `step`-th in both directions.
+cv::Mat gridMask(int rows, int cols, int step) {
+    cv::Mat mask(rows, cols, CV_8U, cv::Scalar(0));
+    for (int y = 0; y < rows; y += step)
+        for (int x = 0; x < cols; x += step) mask.at<std::uint8_t>(y, x) = 255;
+    return mask;
+}
+
+// The render as a saved 8-bit sRGB image would give it back, in linear RGB.
+void quantiseToSrgb8(cv::Mat& rgba) {
+    for (int y = 0; y < rgba.rows; ++y) {
+        auto* px = rgba.ptr<cv::Vec4f>(y);
+        for (int x = 0; x < rgba.cols; ++x)
+            for (int c = 0; c < 3; ++c)
+                px[x][c] = model::srgbToLinear(std::round(model::linearToSrgb(px[x][c]) * 255.0f) / 255.0f);
+    }
+}
+
+}  // namespace
+
 Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
                                     const fs::path& errorMapFolder, const Job& job) {
+    return validate(session, fit, errorMapFolder, ValidationOptions{}, job);
+}
+
+Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
+                                    const fs::path& errorMapFolder, const ValidationOptions& options,
+                                    const Job& job) {
     const auto& project = session.project();
     std::vector<const model::Photo*> controls;
     for (const auto& p : project.photos)
@@ -34,19 +65,24 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
         const auto& camera = project.views[p.view].camera;
         if (photo->rgb.cols != camera.width || photo->rgb.rows != camera.height)
             return fail(session.photoPath(p).string() + ": size differs from its view's camera");
-        const auto rendered = render::renderRelit(session.mesh(), fit, camera, *p.light, ro, job);
+        auto rendered = render::renderRelit(session.mesh(), fit, camera, *p.light, ro, job);
         cv::Mat mask = rendered.modelled.clone();
+        if (options.allPixels) {
+            mask = gridMask(camera.height, camera.width, std::max(1, options.pixelStep));
+            quantiseToSrgb8(rendered.rgba);
+        }
         for (int y = 0; y < mask.rows; ++y) {
             const auto* px = photo->rgb.ptr<cv::Vec3f>(y);
             auto* m = mask.ptr<std::uint8_t>(y);
             for (int x = 0; x < mask.cols; ++x)
-                if (px[x][0] >= saturation || px[x][1] >= saturation || px[x][2] >= saturation) m[x] = 0;
+                if (!options.allPixels && (px[x][0] >= saturation || px[x][1] >= saturation || px[x][2] >= saturation))
+                    m[x] = 0;
         }
         // The control photo in the same colours as the fit's samples (the view's correction).
         if (const auto& color = project.views[p.view].color) {
             cv::Mat outOfRange;
             applyColorCorrection(photo->rgb, *color, &outOfRange);
-            mask.setTo(0, outOfRange);
+            if (!options.allPixels) mask.setTo(0, outOfRange);
         }
         const auto cmp = render::compareImages(rendered.rgba, photo->rgb, mask);
         ControlResult r;

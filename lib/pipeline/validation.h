@@ -27,10 +27,21 @@ struct ValidationReport {
     double meanPsnrSrgb = 0, meanPsnrLinear = 0, meanRmseLinear = 0, meanRmseSrgb = 0;
 };
 
+struct ValidationOptions {
+    // The RTI tools' protocol instead of the object's pixels: every pixel of the frame counts
+    // (clipped, unmodelled and background pixels too), the render quantised to 8-bit sRGB as a
+    // saved image would be; with `pixelStep` 2, every second pixel in both directions.
+    bool allPixels = false;
+    int pixelStep = 1;
+};
+
 // Writes error maps (PNG) into errorMapFolder when it is not empty. Fails when the project has no
 // control photo with a light.
 Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
                                     const std::filesystem::path& errorMapFolder,
                                     const Job& job = Job::quiet());
+Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
+                                    const std::filesystem::path& errorMapFolder,
+                                    const ValidationOptions& options, const Job& job = Job::quiet());
 
 }  // namespace relume::pipeline

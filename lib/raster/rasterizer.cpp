@@ -10,19 +10,21 @@ namespace relume::raster {
 namespace {
 
 void rasterizeBand(const std::vector<ScreenVertex>& v, const std::vector<model::Triangle>& tris,
-                   int width, int yBegin, int yEnd, DepthBuffer& out, bool keepIds) {
+                   int width, int yBegin, int yEnd, DepthBuffer& out, bool keepIds, float slack) {
     for (std::size_t ti = 0; ti < tris.size(); ++ti) {
         const auto& t = tris[ti];
         const ScreenVertex& a = v[t[0]];
         const ScreenVertex& b = v[t[1]];
         const ScreenVertex& c = v[t[2]];
         if (!(a.valid && b.valid && c.valid)) continue;
-        const float minYf = std::min({a.y, b.y, c.y}), maxYf = std::max({a.y, b.y, c.y});
+        // The box is widened by the slack in pixels, like the edge tests below (RasterOptions::edgeSlack).
+        const float box = slack > 1e-5f ? slack : 0.0f;
+        const float minYf = std::min({a.y, b.y, c.y}) - box, maxYf = std::max({a.y, b.y, c.y}) + box;
         int y0 = static_cast<int>(std::ceil(minYf)), y1 = static_cast<int>(std::floor(maxYf));
         y0 = std::max(y0, yBegin);
         y1 = std::min(y1, yEnd - 1);
         if (y0 > y1) continue;
-        const float minXf = std::min({a.x, b.x, c.x}), maxXf = std::max({a.x, b.x, c.x});
+        const float minXf = std::min({a.x, b.x, c.x}) - box, maxXf = std::max({a.x, b.x, c.x}) + box;
         int x0 = std::max(static_cast<int>(std::ceil(minXf)), 0);
         int x1 = std::min(static_cast<int>(std::floor(maxXf)), width - 1);
         if (x0 > x1) continue;
@@ -33,7 +35,11 @@ void rasterizeBand(const std::vector<ScreenVertex>& v, const std::vector<model::
         // cancel away the precision: a pixel centre exactly on a shared vertex or edge (regular
         // grids, relief meshes) must land inside at least one triangle, not fall into a hole.
         const float abx = b.x - a.x, aby = b.y - a.y, acx = c.x - a.x, acy = c.y - a.y;
-        constexpr float eps = -1e-5f;
+        // The slack in pixels as a barycentric weight: about slack / (the triangle's smallest
+        // altitude), at least the 1e-5 that rounding needs.
+        const float longest = std::sqrt(std::max({abx * abx + aby * aby, acx * acx + acy * acy,
+                                                  (c.x - b.x) * (c.x - b.x) + (c.y - b.y) * (c.y - b.y)}));
+        const float eps = slack > 1e-5f ? -std::max(1e-5f, slack * longest / std::abs(area)) : -1e-5f;
         for (int y = y0; y <= y1; ++y) {
             const float dy = static_cast<float>(y) - a.y;
             float* row = &out.w[static_cast<std::size_t>(y) * width];
@@ -71,7 +77,7 @@ DepthBuffer rasterize(const std::vector<ScreenVertex>& vertices,
     parallelTasks(bands, bands, [&](int band) {
         const int y0 = band * bandHeight;
         rasterizeBand(vertices, triangles, width, y0, std::min(height, y0 + bandHeight), out,
-                      options.keepTriangleIds);
+                      options.keepTriangleIds, options.edgeSlack);
     });
     return out;
 }

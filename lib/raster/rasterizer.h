@@ -30,7 +30,12 @@ struct DepthBuffer {
 struct RasterOptions {
     bool keepTriangleIds = false;
     int threads = 1;
+    // How far outside a triangle, in pixels, a pixel centre still counts as covered. Views of the mesh used for sampling and rendering take
+    // kSamplingSlack, so that a pixel centre on a border vertex (an RTI relief's first row) is
+    // not lost to rounding in the vertex's projection.
+    float edgeSlack = 1e-5f;
 };
+constexpr float kSamplingSlack = 1e-3f;
 
 DepthBuffer rasterize(const std::vector<ScreenVertex>& vertices,
                       const std::vector<model::Triangle>& triangles, int width, int height,

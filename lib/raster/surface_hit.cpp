@@ -7,14 +7,14 @@
 
 namespace relume::raster {
 
-SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads)
+SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack)
     : m_mesh(mesh), m_camera(camera) {
     m_Rt = camera.R.transpose().cast<float>();
     m_center = camera.center().cast<float>();
     model::Camera pinhole = camera;
     pinhole.dist = {0, 0, 0, 0, 0};
     m_ids = rasterize(projectPinhole(mesh, pinhole), mesh.triangles, camera.width, camera.height,
-                      {true, threads});
+                      {true, threads, edgeSlack});
     if (camera.hasDistortion()) {
         std::vector<cv::Point2f> pixels;
         pixels.reserve(static_cast<std::size_t>(camera.width) * camera.height);

@@ -22,7 +22,8 @@ struct SurfaceHit {
 
 class SurfaceCaster {
 public:
-    SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads);
+    // edgeSlack: RasterOptions::edgeSlack (renders of fitted models take kSamplingSlack).
+    SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack = 1e-5f);
 
     // Pixel (x, y) of the camera's (distorted) image.
     std::optional<SurfaceHit> hit(int x, int y) const;

@@ -61,7 +61,7 @@ CameraDepthMap::CameraDepthMap(const model::Mesh& mesh, const model::Camera& cam
     m_center = m_camera.center().cast<float>();
     m_constantBias = options.constantBias * model::bounds(mesh).diagonal();
     m_buffer = rasterize(projectPinhole(mesh, m_camera), mesh.triangles, m_camera.width,
-                         m_camera.height, {keepTriangleIds, threads});
+                         m_camera.height, {keepTriangleIds, threads, kSamplingSlack});
 }
 
 float CameraDepthMap::depthAt(int x, int y) const {

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "base/parallel.h"
+#include "model/tangent_frame.h"
 #include "raster/surface_hit.h"
 #include "raster/views.h"
 #include "samples/sample_store.h"
@@ -16,9 +17,11 @@ RenderResult renderRelit(const model::Mesh& mesh, const fit::FitResult& fit,
     const int threads = job.threads();
     const Eigen::Vector3f l = light.cast<float>().normalized();
     job.report(0.0, "rendering");
-    const raster::SurfaceCaster caster(mesh, camera, threads);
+    const raster::SurfaceCaster caster(mesh, camera, threads, raster::kSamplingSlack);
     std::optional<raster::ShadowMap> shadow;
-    if (options.shadows) shadow.emplace(mesh, l, options.shadowMapSize, threads);
+    // Models that fit shadowing themselves are rendered as fitted, without shadow tests.
+    const bool fitsShadows = model::modelInfo(fit.model).fitsShadows;
+    if (options.shadows && !fitsShadows) shadow.emplace(mesh, l, options.shadowMapSize, threads);
     job.checkCancelled();
 
     RenderResult out;
@@ -26,6 +29,7 @@ RenderResult renderRelit(const model::Mesh& mesh, const fit::FitResult& fit,
     out.modelled = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(0));
     const Eigen::Vector3f center = camera.center().cast<float>();
     const float ambient = static_cast<float>(options.ambient);
+    const int floats = model::modelInfo(fit.model).floats();
 
     parallelRanges(static_cast<std::size_t>(camera.height), threads, [&](std::size_t y0, std::size_t y1) {
         for (int y = static_cast<int>(y0); y < static_cast<int>(y1); ++y) {
@@ -35,15 +39,16 @@ RenderResult renderRelit(const model::Mesh& mesh, const fit::FitResult& fit,
                 const auto hit = caster.hit(x, y);
                 if (!hit) continue;
                 const auto& tri = mesh.triangles[hit->triangle];
-                Eigen::Vector3f n = Eigen::Vector3f::Zero();
+                Eigen::Vector3f n = Eigen::Vector3f::Zero(), frameNormal = Eigen::Vector3f::Zero();
                 model::Coefficients c{};
                 float observedWeight = 0;
                 for (int k = 0; k < 3; ++k) {
                     const float b = hit->bary[k];
                     n += b * mesh.normals[tri[k]];
+                    frameNormal += b * mesh.frameNormal(tri[k]);
                     if (fit.state[tri[k]] == fit::VertexState::Unobserved) continue;
                     observedWeight += b;
-                    for (int i = 0; i < model::kCoefficientsPerVertex; ++i)
+                    for (int i = 0; i < floats; ++i)
                         c[i] += b * fit.coefficients[tri[k]][i];
                 }
                 const bool anyObserved = fit.state[tri[0]] != fit::VertexState::Unobserved ||
@@ -59,17 +64,12 @@ RenderResult renderRelit(const model::Mesh& mesh, const fit::FitResult& fit,
                 for (auto& v : c) v *= inv;
                 n.normalize();
                 const Eigen::Vector3f e = (center - hit->point).normalized();
-                const float nl = n.dot(l);
-                const float xr = samples::reflectedDotEye(n, l, e);
-                const bool lit = nl > 0 && (!shadow || shadow->unoccluded(hit->point, n));
-                std::array<float, 3> rgb;
-                if (lit) {
-                    rgb = model::evaluate(fit.model, c, xr, nl);
-                } else {
-                    for (int ch = 0; ch < 3; ++ch) rgb[ch] = ambient * model::evalCubic(&c[ch * 4], xr);
-                }
-                row[x] = cv::Vec4f(std::clamp(rgb[0], 0.0f, 1.0f), std::clamp(rgb[1], 0.0f, 1.0f),
-                                   std::clamp(rgb[2], 0.0f, 1.0f), 1.0f);
+                const Eigen::Vector3f local = model::tangentFrame(frameNormal.normalized()).local(l);
+                const model::BasisInput in{local.x(), local.y(), local.z(), samples::reflectedDotEye(n, l, e), n.dot(l)};
+                const bool lit = fitsShadows || (in.nl > 0 && (!shadow || shadow->unoccluded(hit->point, n)));
+                const auto rgb = lit ? model::evaluateLinear(fit.model, fit.domain, c, in)
+                                     : model::evaluateLinear(fit.model, fit.domain, c, in, true, ambient);
+                row[x] = cv::Vec4f(rgb[0], rgb[1], rgb[2], 1.0f);
                 const bool allObserved = fit.state[tri[0]] != fit::VertexState::Unobserved &&
                                          fit.state[tri[1]] != fit::VertexState::Unobserved &&
                                          fit.state[tri[2]] != fit::VertexState::Unobserved;

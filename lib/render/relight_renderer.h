@@ -1,8 +1,9 @@
 #pragma once
 // The CPU relighting renderer (the reference for the GPU renderer; METHOD.md "Rendering"): per
-// pixel the surface point, the interpolated normal and coefficients, x from the light and the
-// eye, the model evaluated and clamped to [0, 1], and the shadow map: a pixel in shadow (N·L ≤ 0
-// or occluded) gets ambient × the polynomial part. Vertices without samples are left out of the
+// pixel the surface point, the interpolated normal and coefficients, the light in the normal's
+// local frame and x from the light and the eye, the model evaluated in its domain, clamped to
+// [0, 1] and decoded to linear RGB, and the shadow map: a pixel in shadow (N·L ≤ 0 or occluded)
+// gets ambient × the model without its cosine weight. Vertices without samples are left out of the
 // interpolation; a pixel whose three vertices all lack samples shows the warning colour.
 #include <Eigen/Core>
 #include <array>

@@ -1,5 +1,7 @@
 #include "samples/projection.h"
 
+#include <optional>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -18,12 +20,18 @@ struct Bilinear {
     float fx, fy;
 };
 
-bool bilinearAt(const Eigen::Vector2d& p, int width, int height, Bilinear& b) {
-    if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= width - 1 && p.y() <= height - 1)) return false;
-    b.x0 = std::min(static_cast<int>(p.x()), width - 2);
-    b.y0 = std::min(static_cast<int>(p.y()), height - 2);
-    b.fx = static_cast<float>(p.x() - b.x0);
-    b.fy = static_cast<float>(p.y() - b.y0);
+bool bilinearAt(const Eigen::Vector2d& pixel, int width, int height, Bilinear& b) {
+    // A thousandth of a pixel of slack: a vertex on the frame's first or last pixel centre (an RTI
+    // relief's border) must not be lost to rounding in its projection.
+    constexpr double slack = 1e-3;
+    if (!(pixel.x() >= -slack && pixel.y() >= -slack && pixel.x() <= width - 1 + slack &&
+          pixel.y() <= height - 1 + slack))
+        return false;
+    const double px = std::clamp(pixel.x(), 0.0, width - 1.0), py = std::clamp(pixel.y(), 0.0, height - 1.0);
+    b.x0 = std::min(static_cast<int>(px), width - 2);
+    b.y0 = std::min(static_cast<int>(py), height - 2);
+    b.fx = static_cast<float>(px - b.x0);
+    b.fy = static_cast<float>(py - b.y0);
     return true;
 }
 
@@ -37,6 +45,10 @@ bool tapsOnSameSurface(const raster::CameraDepthMap& depth, const Eigen::Vector3
     const double u = cam.fx * camPoint.x() / camPoint.z() + cam.cx;
     const double v = cam.fy * camPoint.y() / camPoint.z() + cam.cy;
     for (int k = 0; k < 4; ++k) {
+        // A tap with no weight mixes nothing in (a vertex exactly on a pixel centre, as in an
+        // RTI relief, reads that pixel alone, also on the frame's last row and column).
+        const float wx = (k & 1) ? b.fx : 1.0f - b.fx, wy = (k >> 1) ? b.fy : 1.0f - b.fy;
+        if (wx * wy < 1e-6f) continue;
         const double tx = b.x0 + (k & 1) - pix.x(), ty = b.y0 + (k >> 1) - pix.y();
         const int x = static_cast<int>(std::lround(u + tx * scale));
         const int y = static_cast<int>(std::lround(v + ty * scale));
@@ -68,7 +80,8 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
                                        options.depthTest);
     job.checkCancelled();
     job.report(0.3, "shadow map");
-    const raster::ShadowMap shadow(mesh, l, options.depthMapSize, threads, options.depthTest);
+    std::optional<raster::ShadowMap> shadow;
+    if (!options.keepShadowed) shadow.emplace(mesh, l, options.depthMapSize, threads, options.depthTest);
     job.checkCancelled();
     job.report(0.6, "sampling");
 
@@ -104,7 +117,7 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
                 if (options.mask.at<std::uint8_t>(my, mx)) continue;
             }
             outcome[v] = Outcome::Unlit;
-            if (!(nrm.dot(l) > minCosLight) || !shadow.unoccluded(p, nrm)) continue;
+            if (!options.keepShadowed && (!(nrm.dot(l) > minCosLight) || !shadow->unoccluded(p, nrm))) continue;
             const cv::Vec3f& c00 = photo.at<cv::Vec3f>(b.y0, b.x0);
             const cv::Vec3f& c10 = photo.at<cv::Vec3f>(b.y0, b.x0 + 1);
             const cv::Vec3f& c01 = photo.at<cv::Vec3f>(b.y0 + 1, b.x0);

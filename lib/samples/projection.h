@@ -29,6 +29,9 @@ struct ProjectionOptions {
     // Smallest N·L kept (METHOD.md: N·L > 0). Near the terminator the pixels around a lit vertex
     // are already in attached shadow, so its bilinear sample would be darkened.
     double minCosLight = 0.05;
+    // Keep samples in attached or cast shadow (no N·L or shadow-map test): for the models that fit
+    // shadowing themselves, as RTI models do (model::ModelInfo::fitsShadows).
+    bool keepShadowed = false;
     cv::Mat mask;              // optional CV_8U at photo size: non-zero pixels are excluded
     // The view's colour correction, applied to each sample after the clipping test on the raw
     // pixels; a corrected sample outside [0, 1) cannot be stored and counts as saturated.

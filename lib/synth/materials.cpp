@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "model/tangent_frame.h"
 #include "samples/sample_store.h"
 
 namespace relume::synth {
@@ -56,11 +57,13 @@ Eigen::Vector3f CoefficientMaterial::shade(const ShadingPoint& s) const {
         c = m_field(s.p);
     } else {
         for (int k = 0; k < 3; ++k)
-            for (int i = 0; i < model::kCoefficientsPerVertex; ++i)
+            for (int i = 0; i < model::kMaxCoefficients; ++i)
                 c[i] += s.bary[k] * m_coefficients[(*s.triangle)[k]][i];
     }
-    const float x = samples::reflectedDotEye(s.n, s.l, s.e);
-    const auto rgb = model::evaluate(m_model, c, x, nl);
+    const Eigen::Vector3f l = model::tangentFrame(s.n).local(s.l);
+    float phi[model::kMaxBasis];
+    model::evaluateBasis(m_model, {l.x(), l.y(), l.z(), samples::reflectedDotEye(s.n, s.l, s.e), nl}, phi);
+    const auto rgb = model::combine(m_model, c, phi);
     return {rgb[0], rgb[1], rgb[2]};
 }
 

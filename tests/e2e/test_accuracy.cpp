@@ -4,6 +4,7 @@
 
 #include "io/mesh_io.h"
 #include "pipeline/experiments.h"
+#include "pipeline/rti_protocol.h"
 #include "support/test_support.h"
 #include "synth/shapes.h"
 
@@ -52,6 +53,14 @@ TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
     EXPECT_GE(cos->meanPsnrSrgb, mean->meanPsnrSrgb + 3.0);
     EXPECT_GE(cubic->meanPsnrSrgb, mean->meanPsnrSrgb + 3.0);
     EXPECT_GT(cos->meanPsnrSrgb, cubic->meanPsnrSrgb);  // the default is the better model
+    // `auto`, chosen without the control photos, is at least 3 dB above the paper's cubic.
+    e.autoModel = true;
+    auto chosen = pipeline::runSyntheticExperiment(dir / "auto", e, model::ReflectanceModel::Cubic);
+    ASSERT_TRUE(chosen) << chosen.error().message;
+    std::cout << "auto chose " << model::modelName(chosen->model) << "/" << model::domainName(chosen->domain) << ": "
+              << chosen->meanPsnrSrgb << " dB\n";
+    EXPECT_TRUE(chosen->automatic);
+    EXPECT_GE(chosen->meanPsnrSrgb, cubic->meanPsnrSrgb + 3.0);
 }
 
 TEST(Accuracy, RealRtiSetWithAPhotometricRelief) {
@@ -63,8 +72,28 @@ TEST(Accuracy, RealRtiSetWithAPhotometricRelief) {
     std::cout << "item3 control PSNR (sRGB): cos-cubic " << cos->meanPsnrSrgb << ", cubic " << cubic->meanPsnrSrgb << " dB\n";
     EXPECT_EQ(cos->controlPhotos, 9u);
     EXPECT_GT(cos->fitted, cos->vertices * 8 / 10);
-    // Gold leaf and clipped highlights make item3 hard for a cubic in R·E (richer models are a
-    // later issue); the floor guards against regressions, the gain is the claim.
+    // Gold leaf and clipped highlights make item3 hard for a cubic in R·E (the basis models do
+    // better: RtiProtocolAutoReachesRelightLab); the floor guards against regressions.
     EXPECT_GT(cos->meanPsnrSrgb, 21.0);
     EXPECT_GT(cos->meanPsnrSrgb, cubic->meanPsnrSrgb + 1.0);
+}
+
+TEST(Accuracy, RtiProtocolAutoReachesRelightLabsBestOnItem9) {
+    // The issue's protocol (pipeline/rti_protocol.h); RelightLab's best on item9 is its bilinear
+    // basis at 24.34 dB, the paper's cubic is about 4 dB lower.
+    test::TempDir dir;
+    auto r = pipeline::runRtiProtocol(dir / "item9", test::dataPath("realrti/item9"),
+                                      {{model::ReflectanceModel::Cubic, model::FitDomain::Linear}}, true);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->candidates.size(), 2u);
+    EXPECT_EQ(r->controlPhotos, 8u);
+    const auto& cubic = r->candidates[0];
+    const auto& chosen = r->candidates[1];
+    std::cout << "item9, RTI protocol: cubic " << cubic.psnrSrgb << " dB, auto (" << model::modelName(chosen.model) << "/"
+              << model::domainName(chosen.domain) << ") " << chosen.psnrSrgb << " dB\n";
+    EXPECT_TRUE(chosen.automatic);
+    EXPECT_LE(model::modelInfo(chosen.model).floats(), 27);
+    EXPECT_GE(chosen.psnrSrgb, 24.34);
+    EXPECT_GE(chosen.psnrSrgb, cubic.psnrSrgb + 3.0);
+    EXPECT_EQ(chosen.unobserved, 0u);  // every pixel, borders included, has a model
 }

@@ -33,9 +33,10 @@ TEST(Projection, SamplesMatchTheRenderedMaterial) {
         keptNotLit += n.dot(l) <= 0;
         const Eigen::Vector3f e = (c - s.mesh.positions[v]).normalized();
         const float x = samples::reflectedDotEye(n, l, e);
-        const auto truth = model::evaluate(model::ReflectanceModel::Cubic, material.coefficients()[v], x, n.dot(l));
+        const auto& coefficients = material.coefficients()[v];
         for (int ch = 0; ch < 3; ++ch) {
-            const double err = std::abs(p->rgb()[p->indexOf(v)][ch] / 65535.0 - truth[ch]);
+            const double truth = model::evalCubic(&coefficients[ch * 4], x);
+            const double err = std::abs(p->rgb()[p->indexOf(v)][ch] / 65535.0 - truth);
             maxError = std::max(maxError, err);
         }
     }

@@ -1,0 +1,108 @@
+#include "samples/normal_equations.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "base/parallel.h"
+#include "model/color.h"
+#include "samples/moments.h"
+
+namespace relume::samples {
+
+namespace {
+
+// sRGB encodings of every 16-bit linear value, computed once.
+const std::vector<float>& srgbTable() {
+    static const std::vector<float> table = [] {
+        std::vector<float> t(65536);
+        for (std::size_t i = 0; i < t.size(); ++i) t[i] = model::linearToSrgb(static_cast<float>(i) / 65535.0f);
+        return t;
+    }();
+    return table;
+}
+
+constexpr std::size_t kBlock = 256;  // vertices whose rows stay in cache while photos stream past
+
+}  // namespace
+
+// G += sign φφᵀ (upper triangle), b_c += sign φ y_c.
+void addSampleToRow(double* row, int k, const float* phiF, const double* y, double sign) {
+    double phi[model::kMaxBasis];
+    for (int i = 0; i < k; ++i) phi[i] = phiF[i];
+    double* g = row;
+    for (int i = 0; i < k; ++i) {
+        const double si = sign * phi[i];
+        for (int j = i; j < k; ++j) *g++ += si * phi[j];
+    }
+    for (int c = 0; c < 3; ++c) {
+        const double sy = sign * y[c];
+        for (int i = 0; i < k; ++i) g[c * k + i] += sy * phi[i];
+    }
+}
+
+model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen::Vector3f& center,
+                             const Eigen::Vector3f& light) {
+    const Eigen::Vector3f& n = mesh.normals[v];
+    const model::TangentFrame f = model::tangentFrame(mesh.frameNormal(v));
+    const Eigen::Vector3f e = (center - mesh.positions[v]).normalized();
+    const Eigen::Vector3f l = f.local(light);
+    return {l.x(), l.y(), l.z(), reflectedDotEye(n, light, e), n.dot(light)};
+}
+
+void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y) {
+    if (domain == model::FitDomain::Srgb) {
+        const auto& t = srgbTable();
+        for (int c = 0; c < 3; ++c) y[c] = t[rgb[c]];
+    } else {
+        for (int c = 0; c < 3; ++c) y[c] = rgb[c] / 65535.0;
+    }
+}
+
+void NormalEquations::reset(model::ReflectanceModel model, model::FitDomain domain, std::size_t vertexCount) {
+    m_model = model;
+    m_domain = domain;
+    m_terms = model::modelInfo(model).terms;
+    m_stride = rowSize(m_terms);
+    m_data.assign(vertexCount * m_stride, 0.0);
+    m_counts.assign(vertexCount, 0);
+}
+
+void NormalEquations::accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std::size_t begin,
+                                 std::size_t end, double sign) {
+    const Rgb16* rgb = photo.rgb().data();
+    float phi[model::kMaxBasis];
+    double y[3];
+    forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
+        model::evaluateBasis(m_model, basisInput(mesh, v, photo.cameraCenter(), photo.light()), phi);
+        sampleInDomain(rgb[i], m_domain, y);
+        addSampleToRow(m_data.data() + v * m_stride, m_terms, phi, y, sign);
+        m_counts[v] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
+    });
+}
+
+void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain domain, const model::Mesh& mesh,
+                              const SampleStore& store, int threads) {
+    reset(model, domain, mesh.vertexCount());
+    const auto order = accumulationOrder(store);
+    parallelRanges(
+        vertexCount(), threads,
+        [&](std::size_t begin, std::size_t end) {
+            for (std::size_t block = begin; block < end; block += kBlock) {
+                const std::size_t blockEnd = std::min(end, block + kBlock);
+                for (std::size_t p : order) accumulate(mesh, store.photos()[p], block, blockEnd, +1.0);
+            }
+        },
+        64);
+}
+
+void NormalEquations::add(const model::Mesh& mesh, const PhotoSamples& photo, int threads) {
+    parallelRanges(
+        vertexCount(), threads, [&](std::size_t b, std::size_t e) { accumulate(mesh, photo, b, e, +1.0); }, 64);
+}
+
+void NormalEquations::subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads) {
+    parallelRanges(
+        vertexCount(), threads, [&](std::size_t b, std::size_t e) { accumulate(mesh, photo, b, e, -1.0); }, 64);
+}
+
+}  // namespace relume::samples

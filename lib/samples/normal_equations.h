@@ -1,0 +1,62 @@
+#pragma once
+// Per-vertex normal equations of any linear reflectance model (model/reflectance.h): with the
+// model's K basis values φ of each sample and y its colour in the fit domain,
+//   G = Σ φ φᵀ  (K(K+1)/2 numbers, the upper triangle row by row)
+//   b_c = Σ φ y_c  (3 × K numbers)
+// in double precision. Adding a photo adds to them, O(kept samples of that photo), so a refit
+// after each photo stays O(vertices). For the polynomial models in linear RGB the moments
+// (samples/moments.h) hold the same system in 19 numbers, which the GPU twin also uses.
+#include <cstdint>
+#include <vector>
+
+#include "model/mesh.h"
+#include "model/reflectance.h"
+#include "model/tangent_frame.h"
+#include "samples/sample_store.h"
+
+namespace relume::samples {
+
+// The basis input of vertex v's sample from a photo: the light in v's frame (about its frame
+// normal) and x = R·E (about its normal).
+model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen::Vector3f& center,
+                             const Eigen::Vector3f& light);
+// A stored sample in the fit domain.
+void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y);
+
+// One vertex's row: its size for K terms, and one sample added to it with sign ±1.
+inline std::size_t rowSize(int terms) { return static_cast<std::size_t>(terms * (terms + 1) / 2 + 3 * terms); }
+void addSampleToRow(double* row, int terms, const float* phi, const double* y, double sign);
+
+class NormalEquations {
+public:
+    NormalEquations() = default;
+
+    void rebuild(model::ReflectanceModel model, model::FitDomain domain, const model::Mesh& mesh,
+                 const SampleStore& store, int threads);
+    void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
+    void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
+
+    model::ReflectanceModel model() const { return m_model; }
+    model::FitDomain domain() const { return m_domain; }
+    int terms() const { return m_terms; }
+    std::size_t vertexCount() const { return m_counts.size(); }
+    // Vertex v's numbers: the packed upper triangle of G, then b_r, b_g, b_b.
+    const double* row(std::size_t v) const { return m_data.data() + v * m_stride; }
+    std::size_t stride() const { return m_stride; }
+    std::uint32_t sampleCount(std::size_t v) const { return m_counts[v]; }
+    std::size_t memoryBytes() const { return m_data.size() * sizeof(double) + m_counts.size() * 4; }
+
+private:
+    void reset(model::ReflectanceModel model, model::FitDomain domain, std::size_t vertexCount);
+    void accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std::size_t begin,
+                    std::size_t end, double sign);
+
+    model::ReflectanceModel m_model = model::ReflectanceModel::CosCubic;
+    model::FitDomain m_domain = model::FitDomain::Linear;
+    int m_terms = 0;
+    std::size_t m_stride = 0;
+    std::vector<double> m_data;
+    std::vector<std::uint32_t> m_counts;
+};
+
+}  // namespace relume::samples
