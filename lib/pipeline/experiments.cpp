@@ -98,4 +98,69 @@ Expected<ExperimentResult> runRtiExperiment(const fs::path& folder, const fs::pa
     return summarise(rtiFolder.filename().string(), s, *fit, *v, fitOptions);
 }
 
+Expected<TwoViewResult> runTwoViewExperiment(const fs::path& folder, const model::Mesh& mesh,
+                                            const synth::Material& material, const synth::AcquisitionSpec& first,
+                                            const synth::AcquisitionSpec& second, const Job& job) {
+    std::error_code ec;
+    fs::remove_all(folder, ec);
+    std::vector<synth::AcquisitionFiles> views;
+    for (int v = 0; v < 2; ++v) {
+        auto files = synth::writeAcquisition(folder / ("acquisition" + std::to_string(v)), mesh, material,
+                                             v == 0 ? first : second, job);
+        if (!files) return std::unexpected(files.error());
+        views.push_back(std::move(*files));
+    }
+    const fs::path meshFile = folder / "mesh.ply";
+    if (auto st = io::writeMeshPly(meshFile, mesh); !st) return std::unexpected(st.error());
+    // A project of the given views, `auto` model, fitted and validated: control PSNR per view.
+    struct Fitted {
+        model::ReflectanceModel model;
+        model::FitDomain domain;
+        double psnr[2] = {0, 0};
+    };
+    auto run = [&](const std::string& name, const std::vector<int>& which) -> Expected<Fitted> {
+        auto s = Session::create(folder / (name + ".relume"), meshFile, {});
+        if (!s) return std::unexpected(s.error());
+        for (int v : which) {
+            auto view = s->addView(views[v].view, "view" + std::to_string(v));
+            if (!view) return std::unexpected(view.error());
+            const LightSource lights{std::nullopt, views[v].lights};
+            if (auto r = s->addPhotos(*view, views[v].fitPhotos, lights, model::PhotoRole::Fit, job); !r)
+                return std::unexpected(r.error());
+            if (auto r = s->addPhotos(*view, views[v].controlPhotos, lights, model::PhotoRole::Control, job); !r)
+                return std::unexpected(r.error());
+        }
+        if (auto chosen = selectModel(*s, {}, job); !chosen) return std::unexpected(chosen.error());
+        auto fit = s->fit(job);
+        if (!fit) return std::unexpected(fit.error());
+        auto report = validate(*s, *fit, {}, job);
+        if (!report) return std::unexpected(report.error());
+        Fitted out{fit->model, fit->domain, {}};
+        int counts[2] = {0, 0};
+        for (const auto& c : report->photos) {
+            const int local = s->project().findPhoto(c.photo)->view;
+            const int v = which[static_cast<std::size_t>(local)];
+            out.psnr[v] += c.psnrSrgb;
+            ++counts[v];
+        }
+        for (int v = 0; v < 2; ++v)
+            if (counts[v]) out.psnr[v] /= counts[v];
+        return out;
+    };
+    TwoViewResult r;
+    auto joint = run("both", {0, 1});
+    if (!joint) return std::unexpected(joint.error());
+    r.jointModel = joint->model;
+    r.jointDomain = joint->domain;
+    for (int v = 0; v < 2; ++v) {
+        auto alone = run("view" + std::to_string(v), {v});
+        if (!alone) return std::unexpected(alone.error());
+        r.aloneModel[v] = alone->model;
+        r.aloneDomain[v] = alone->domain;
+        r.joint[v] = joint->psnr[v];
+        r.alone[v] = alone->psnr[v];
+    }
+    return r;
+}
+
 }  // namespace relume::pipeline

@@ -53,4 +53,17 @@ Expected<ExperimentResult> runRtiExperiment(const std::filesystem::path& folder,
                                             const fit::FitOptions& fitOptions = {},
                                             const Job& job = Job::quiet());
 
+// View dependence (issue: reflectance models): the same object photographed from two viewpoints.
+// One project fits both views' photos; one project per view fits that view alone; each chooses
+// its model with `auto`. Reported: each view's control PSNR under the joint fit and alone.
+struct TwoViewResult {
+    model::ReflectanceModel jointModel, aloneModel[2];
+    model::FitDomain jointDomain, aloneDomain[2];
+    double joint[2] = {0, 0}, alone[2] = {0, 0};  // mean control PSNR (sRGB) per view
+};
+
+Expected<TwoViewResult> runTwoViewExperiment(const std::filesystem::path& folder, const model::Mesh& mesh,
+                                            const synth::Material& material, const synth::AcquisitionSpec& first,
+                                            const synth::AcquisitionSpec& second, const Job& job = Job::quiet());
+
 }  // namespace relume::pipeline

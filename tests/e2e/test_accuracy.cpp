@@ -97,3 +97,31 @@ TEST(Accuracy, RtiProtocolAutoReachesRelightLabsBestOnItem9) {
     EXPECT_GE(chosen.psnrSrgb, cubic.psnrSrgb + 3.0);
     EXPECT_EQ(chosen.unobserved, 0u);  // every pixel, borders included, has a model
 }
+
+TEST(Accuracy, TwoViewsPredictEachViewWithinOneDbOfThatViewAlone) {
+    // View dependence: one model fitted on two viewpoints 30° apart predicts each view's control
+    // photos within 1 dB of a model fitted on that view alone (both chosen by `auto`).
+    test::TempDir dir;
+    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    ASSERT_TRUE(loaded);
+    const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+    synth::AcquisitionSpec a;
+    a.width = 400;
+    a.height = 300;
+    a.fitLights = 30;
+    a.controlLights = 4;
+    a.chromeSphere = false;
+    synth::AcquisitionSpec b = a;
+    b.viewFrom = Eigen::Vector3d(std::sin(30 * M_PI / 180), 0, std::cos(30 * M_PI / 180));
+    b.seed = 2;
+    auto r = pipeline::runTwoViewExperiment(dir / "two", loaded->mesh, material, a, b);
+    ASSERT_TRUE(r) << r.error().message;
+    for (int v = 0; v < 2; ++v) {
+        std::cout << "view " << v << ": both views (" << model::modelName(r->jointModel) << "/"
+                  << model::domainName(r->jointDomain) << ") " << r->joint[v] << " dB, alone ("
+                  << model::modelName(r->aloneModel[v]) << "/" << model::domainName(r->aloneDomain[v]) << ") "
+                  << r->alone[v] << " dB\n";
+        EXPECT_GT(r->alone[v], 25.0) << "view " << v;
+        EXPECT_GE(r->joint[v], r->alone[v] - 1.0) << "view " << v;
+    }
+}
