@@ -202,7 +202,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     // The same for every other model (general normal equations, fit/basis_fitter.h): one photo
     // added to equations that already hold 20 photos, then the refit of every vertex.
     for (const auto m : model::allModels()) {
-        if (m == model::ReflectanceModel::Cubic || m == model::ReflectanceModel::CosCubic) continue;
+        if (model::isPolynomial(m)) continue;  // the moments' add_photo_refit above
         const std::string name = "add_photo_refit/" + std::string(model::modelName(m)) + "/" + sizes;
         benchmark::RegisterBenchmark(name.c_str(), [&, m](benchmark::State& st) {
             samples::SampleStore first(w->mesh.vertexCount());

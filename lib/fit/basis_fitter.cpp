@@ -108,12 +108,7 @@ void fitVertices(const samples::NormalEquations& eq, const FitOptions& options, 
     const int top = options.maxDegree == 0 ? 0 : static_cast<int>(model::modelInfo(eq.model()).levels.size()) - 1;
     parallelRanges(n, job.threads(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t v = begin; v < end; ++v) {
-            const std::uint32_t count = eq.sampleCount(v);
-            const VertexFit f = fitBasisVertex(eq, v, options);
-            r.coefficients[v] = f.coefficients;
-            r.degree[v] = static_cast<std::uint8_t>(std::max(f.degree, 0));
-            r.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(count, 65535));
-            r.state[v] = vertexState(f.degree, top);
+            r.store(v, fitBasisVertex(eq, v, options), eq.sampleCount(v), top);
         }
     });
 }

@@ -93,6 +93,13 @@ void FitResult::resize(model::ReflectanceModel m, std::size_t n) {
     sampleCount.resize(n);
 }
 
+void FitResult::store(std::size_t v, const VertexFit& f, std::uint32_t samples, int topLevel) {
+    coefficients[v] = f.coefficients;
+    degree[v] = static_cast<std::uint8_t>(std::max(f.degree, 0));
+    sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(samples, 65535));
+    state[v] = vertexState(f.degree, topLevel);
+}
+
 std::size_t FitResult::count(VertexState s) const {
     return static_cast<std::size_t>(std::count(state.begin(), state.end(), s));
 }
@@ -133,11 +140,7 @@ void fitVertices(const samples::Moments& moments, const FitOptions& options, con
     parallelRanges(n, job.threads(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t v = begin; v < end; ++v) {
             const std::uint32_t count = moments.sampleCount(v);
-            const VertexFit f = fitVertex(moments[v], count, options);
-            r.coefficients[v] = f.coefficients;
-            r.degree[v] = static_cast<std::uint8_t>(std::max(f.degree, 0));
-            r.sampleCount[v] = static_cast<std::uint16_t>(std::min<std::uint32_t>(count, 65535));
-            r.state[v] = vertexState(f.degree, options.maxDegree);
+            r.store(v, fitVertex(moments[v], count, options), count, options.maxDegree);
         }
     });
 }

@@ -31,6 +31,11 @@ struct FitOptions {
     double basisMinPivot = 1e-5;
 };
 
+struct VertexFit {
+    model::Coefficients coefficients{};
+    int degree = -1;  // -1: no samples
+};
+
 struct FitResult {
     model::ReflectanceModel model = model::ReflectanceModel::CosCubic;
     model::FitDomain domain = model::FitDomain::Linear;
@@ -42,12 +47,9 @@ struct FitResult {
     std::size_t count(VertexState s) const;
     // Sized for n vertices of the model; storage is reused, contents are left to the caller.
     void resize(model::ReflectanceModel m, std::size_t n);
+    // Vertex v's fit from `samples` samples, when the model's full level is `topLevel`.
+    void store(std::size_t v, const VertexFit& f, std::uint32_t samples, int topLevel);
     std::size_t vertexCount() const { return state.size(); }
-};
-
-struct VertexFit {
-    model::Coefficients coefficients{};
-    int degree = -1;  // -1: no samples
 };
 
 // The state of a vertex fitted to `degree` (−1: no sample) when the model's full degree is maxDegree.

@@ -32,7 +32,7 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
         out += "comment relume model " + std::string(info.name) + "\n";
         out += "comment relume domain " + std::string(model::domainName(d->domain)) + "\n";
         out += "comment relume formula " + std::string(info.formula) + "\n";
-        if (d->model == model::ReflectanceModel::Cubic || d->model == model::ReflectanceModel::CosCubic)
+        if (model::isPolynomial(d->model))
             out += "comment relume coefficients c0..c3 of the polynomial in x = R.E per channel, " +
                    std::string(d->domain == model::FitDomain::Linear ? "linear RGB" : "sRGB values") + "\n";
         out += "comment relume state 0 unobserved, 1 under-determined, 2 fitted\n";

@@ -71,10 +71,12 @@ std::string modelNameList();  // "cubic, cos-cubic, ..." for messages
 // relume_<model>_<channel><j> (model name with '_' for '-'), and for the luminance model
 // relume_<model>_y<j> then relume_<model>_kr, _kg, _kb.
 std::vector<std::string> coefficientNames(ReflectanceModel m);
-// Whether the model reads the light in the tangent frame (exports then write the tangent).
-inline bool usesTangentFrame(ReflectanceModel m) {
-    return m != ReflectanceModel::Cubic && m != ReflectanceModel::CosCubic;
+// The paper's family: a cubic in x = R·E (possibly cosine-weighted), which the moments hold.
+inline bool isPolynomial(ReflectanceModel m) {
+    return m == ReflectanceModel::Cubic || m == ReflectanceModel::CosCubic;
 }
+// Whether the model reads the light in the tangent frame (exports then write the tangent).
+inline bool usesTangentFrame(ReflectanceModel m) { return !isPolynomial(m); }
 
 std::string_view domainName(FitDomain d);  // "linear" | "srgb"
 std::optional<FitDomain> parseDomain(std::string_view name);

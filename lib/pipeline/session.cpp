@@ -466,7 +466,7 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
 
 bool Session::usesMoments() const {
     const auto m = m_project.settings.model;
-    return (m == model::ReflectanceModel::Cubic || m == model::ReflectanceModel::CosCubic) &&
+    return model::isPolynomial(m) &&
            m_project.settings.domain == model::FitDomain::Linear;
 }
 
