@@ -81,7 +81,15 @@ json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, st
             {"under_determined", f.underDetermined},
             {"unobserved", f.unobserved},
             {"sample_store_bytes", f.sampleStoreBytes},
-            {"device", f.device}};
+            {"device", f.device},
+            {"propagation",
+             {{"enabled", f.propagation.enabled},
+              {"receivers", f.propagation.receivers},
+              {"samples", f.propagation.samples},
+              {"iterations", f.propagation.iterations},
+              {"converged", f.propagation.converged},
+              {"fitted_without", f.propagation.fittedWithout},
+              {"fitted_with", f.propagation.fittedWith}}}};
 }
 
 json validationJson(const pipeline::ValidationReport& r) {

@@ -26,6 +26,7 @@
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
+#include "samples/propagation.h"
 #include "suggest/next_light.h"
 #include "synth/acquisition.h"
 #include "synth/materials.h"
@@ -219,6 +220,38 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             st.counters["bytes_per_vertex"] = static_cast<double>(eq.memoryBytes()) / w->mesh.vertexCount();
         })->Unit(benchmark::kMillisecond)->Iterations(3);
     }
+    // Propagation on the workload with a fifth of the vertices in "folds" (bands of grid columns)
+    // that keep a sample from only a third of the photos: the pass that lends them samples and
+    // the refit with the borrowed samples in.
+    auto folded = std::make_shared<samples::SampleStore>(w->mesh.vertexCount());
+    for (const auto& photo : w->store.photos()) {
+        samples::PhotoSamples ps(photo.photoId(), photo.vertexCount(), photo.cameraCenter(), photo.light());
+        samples::forEachKept(photo, 0, photo.vertexCount(), [&](std::uint32_t v, std::size_t i) {
+            const bool inFold = (v % static_cast<std::uint32_t>(side)) % 50 < 10;
+            if (!inFold || (v * 2654435761u + static_cast<std::uint32_t>(photo.photoId()) * 40503u) % 3 == 0)
+                ps.append(v, photo.rgb()[i]);
+        });
+        ps.finish();
+        folded->add(std::move(ps));
+    }
+    benchmark::RegisterBenchmark(("propagate_refit/" + sizes + "/" + std::to_string(photos) + "photos").c_str(),
+                                 [&, folded, fitted](benchmark::State& st) {
+                                     const auto rings = model::vertexRings(w->mesh);
+                                     const std::vector<bool> seen(w->mesh.vertexCount(), true);
+                                     const std::vector<const std::vector<bool>*> sees(folded->photos().size(), &seen);
+                                     auto m = samples::Moments::build(model, w->mesh, *folded, threads);
+                                     for (auto _ : st) {
+                                         const auto pr = samples::propagateSamples(w->mesh, rings, *folded, sees, {},
+                                                                                   Job({}, nullptr, threads));
+                                         m.addBorrowed(w->mesh, *folded, pr, +1.0, threads);
+                                         fit::fitVertices(m, {}, Job({}, nullptr, threads), *fitted);
+                                         m.addBorrowed(w->mesh, *folded, pr, -1.0, threads);
+                                         st.counters["receivers"] = static_cast<double>(pr.receivers);
+                                         st.counters["borrowed"] = static_cast<double>(pr.samples);
+                                         st.counters["passes"] = pr.iterations;
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(2);
     benchmark::RegisterBenchmark(("project_photo/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
                                  [&](benchmark::State& st) {
                                      samples::ProjectionOptions o;
@@ -409,18 +442,21 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!align) return std::unexpected(align.error());
         result["align"] = *align;
     }
-    if (a.only == "guide") {  // minutes of work: only when asked for
-        if (!a.json) std::cout << "== guided acquisition (the mini-dome experiment) ==\n";
-        const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
-        GuideBenchArgs args{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work), work,
-                            sharedDataFolder()};
-        auto guide = runGuideBench(args, makeJob(g));
-        if (!guide) return std::unexpected(guide.error());
-        result["guide"] = *guide;
+    // The guided-acquisition experiments: minutes of work, only when asked for.
+    const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
+    const GuideBenchArgs guideArgs{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work),
+                                   work, sharedDataFolder()};
+    if (a.only == "guide" || a.only == "propagation") {
+        const bool guide = a.only == "guide";
+        if (!a.json)
+            std::cout << (guide ? "== guided acquisition (the mini-dome experiment) ==\n"
+                                : "== sample propagation (fitted without and with) ==\n");
+        auto r = guide ? runGuideBench(guideArgs, makeJob(g)) : runPropagationBench(guideArgs, makeJob(g));
+        if (!r) return std::unexpected(r.error());
+        result[a.only] = *r;
     }
     if (a.only == "rti") {  // minutes of work: only when asked for
         if (!a.json) std::cout << "== reflectance models on the real RTI sets (RTI protocol) ==\n";
-        const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
         RtiBenchArgs args{a.quick, a.json, a.items, work, sharedDataFolder()};
         auto rti = runRtiBench(args, makeJob(g));
         if (!rti) return std::unexpected(rti.error());
@@ -438,8 +474,9 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_flag("--quick", args->quick, "smaller workloads (a smoke run of a few seconds)");
     c->add_option("--only", args->only, "run only one part: accuracy, speed, align, guide (the mini-dome\n"
                                         "experiment: minutes; CSV and PNG into --work, else the current folder),\n"
-                                        "or rti (every model on the real RTI sets, RTI protocol: minutes)")
-        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "rti"}));
+                                        "propagation (fits without and with sample propagation: minutes), or rti\n"
+                                        "(every model on the real RTI sets, RTI protocol: minutes)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti"}));
     c->add_option("--items", args->items, "rti: RealRTI sets to run (default all eight; item3 with --quick)")
         ->delimiter(',');
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")
@@ -447,7 +484,7 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--photos", args->photos, "align: sceaux photo indices 0-6 (default all, 0 with --quick)")
         ->delimiter(',');
     c->add_option("--scene", args->scene, "align: only the synthetic bunny or the real sceaux photos;\n"
-                                          "guide: only the bunny or the dragon")
+                                          "guide, propagation: only the bunny or the dragon")
         ->check(CLI::IsMember({"synthetic", "sceaux", "bunny", "dragon"}));
     c->add_option("--region", args->region, "align: MI region (frame, footprint, overlap; default frame for the bunny, overlap for sceaux)")
         ->check(CLI::IsMember({"frame", "footprint", "overlap"}));

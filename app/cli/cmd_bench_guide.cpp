@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "io/mesh_io.h"
+#include "pipeline/experiments.h"
 #include "pipeline/guide_experiment.h"
 #include "synth/materials.h"
 
@@ -12,15 +13,65 @@ namespace relume::cli {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
-    struct Scene {
-        std::string name;
-        fs::path mesh;
-    };
+namespace {
+
+struct Scene {
+    std::string name;
+    fs::path mesh;
+};
+
+std::vector<Scene> benchScenes(const GuideBenchArgs& a) {
     std::vector<Scene> scenes;
     if (a.scene.empty() || a.scene == "bunny")
         scenes.push_back({"bunny", a.data / "meshes/bunny" / (a.quick ? "bun_zipper_res4.ply" : "bun_zipper_res2.ply")});
     if (a.scene.empty() || a.scene == "dragon") scenes.push_back({"dragon", a.data / "meshes/dragon/dragon.ply"});
+    return scenes;
+}
+
+}  // namespace
+
+Expected<json> runPropagationBench(const GuideBenchArgs& a, const Job& job) {
+    json out = json::array();
+    for (const auto& scene : benchScenes(a)) {
+        auto loaded = io::loadMesh(scene.mesh);
+        if (!loaded) return std::unexpected(loaded.error());
+        const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+        const synth::AcquisitionSpec spec = pipeline::propagationAcquisition(a.quick);
+        if (!a.json)
+            std::cerr << "propagation on the " << scene.name << " (" << loaded->mesh.vertexCount() << " vertices): "
+                      << spec.fitLights << " fit and " << spec.controlLights << " control photos, "
+                      << spec.width << "×" << spec.height << ", fitted without and with…" << std::endl;
+        auto r = pipeline::runPropagationExperiment(a.work / ("propagation-" + scene.name), loaded->mesh, material,
+                                                    spec, model::ReflectanceModel::CosCubic, job);
+        if (!r) return std::unexpected(r.error());
+        auto side = [](const pipeline::PropagationSide& s) {
+            return json{{"seen", s.seen}, {"fitted", s.fitted}, {"unobserved", s.unobserved},
+                        {"fitted_share", s.seen ? double(s.fitted) / s.seen : 0.0},
+                        {"psnr_modelled_pixels", s.psnrModelled}, {"psnr_common_pixels", s.psnrCommon}};
+        };
+        out.push_back({{"scene", scene.name},
+                       {"vertices", loaded->mesh.vertexCount()},
+                       {"fit_photos", spec.fitLights},
+                       {"control_photos", spec.controlLights},
+                       {"without", side(r->without)},
+                       {"with", side(r->with)},
+                       {"receivers", r->receivers},
+                       {"samples", r->samples},
+                       {"iterations", r->iterations}});
+        if (a.json) continue;
+        for (const auto* s : {&r->without, &r->with})
+            std::printf("%s %s propagation: %5.1f %% of %zu seen vertices fitted (%zu unobserved); control PSNR %.2f dB "
+                        "on its modelled pixels, %.2f dB on the pixels both fits model\n",
+                        scene.name.c_str(), s == &r->with ? "with   " : "without", s->seen ? 100.0 * s->fitted / s->seen : 0.0,
+                        s->seen, s->unobserved, s->psnrModelled, s->psnrCommon);
+        std::printf("%s: %zu samples borrowed by %zu vertices in %d passes\n", scene.name.c_str(), r->samples,
+                    r->receivers, r->iterations);
+    }
+    return out;
+}
+
+Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
+    const auto scenes = benchScenes(a);
     json out = json::array();
     for (const auto& scene : scenes) {
         auto loaded = io::loadMesh(scene.mesh);

@@ -20,4 +20,8 @@ struct GuideBenchArgs {
 
 Expected<nlohmann::json> runGuideBench(const GuideBenchArgs& args, const Job& job);
 
+// `relume bench --only propagation`: each scene fitted without and with sample propagation
+// (pipeline/experiments.h runPropagationExperiment, on its propagationAcquisition).
+Expected<nlohmann::json> runPropagationBench(const GuideBenchArgs& args, const Job& job);
+
 }  // namespace relume::cli

@@ -23,7 +23,8 @@ using nlohmann::json;
 namespace {
 
 struct FitArgs {
-    std::string project, model, domain;
+    std::string project, model, domain, propagate;
+    double propagateCoverage = -1, propagateAngle = -1;
     int folds = 10;
     bool json = false;
 };
@@ -86,6 +87,13 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
         if (!m) return std::unexpected(m.error());
         if (auto st = s->setModel(*m, domain); !st) return st;
     }
+    if (!a.propagate.empty() || a.propagateCoverage >= 0 || a.propagateAngle >= 0) {
+        model::PropagationSettings p = s->project().settings.propagation;
+        if (!a.propagate.empty()) p.enabled = a.propagate == "on";
+        if (a.propagateCoverage >= 0) p.minCoverage = a.propagateCoverage;
+        if (a.propagateAngle >= 0) p.maxNormalAngleDeg = a.propagateAngle;
+        if (auto st = s->setPropagation(p); !st) return st;
+    }
     const auto start = std::chrono::steady_clock::now();
     pipeline::FitSummary summary;
     auto fit = s->fit(makeJob(g), &summary);
@@ -123,6 +131,14 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
                   << std::fixed << std::setprecision(2) << seconds << " s on the " << device.description << "\n"
                   << "vertices: " << summary.fitted << " fitted, " << summary.underDetermined
                   << " under-determined, " << summary.unobserved << " unobserved\n";
+        const auto& pr = summary.propagation;
+        if (pr.enabled)
+            std::cout << "propagation: " << pr.samples << " samples borrowed by " << pr.receivers
+                      << " vertices from their neighbours in " << pr.iterations << " passes"
+                      << (pr.converged ? "" : " (stopped at the pass limit)") << "; fitted vertices "
+                      << pr.fittedWithout << " without, " << pr.fittedWith << " with (off: --propagate off)\n";
+        else
+            std::cout << "propagation: off (on: --propagate on)\n";
         for (const auto& c : coverage)
             std::cout << "view " << c.view << ": " << c.visible << " visible vertices, " << c.fitted << " fitted, "
                       << c.underDetermined << " under-determined, " << c.unobserved << " unobserved; largest angular gap "
@@ -252,6 +268,18 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                                                   "with --model auto, only candidates in this domain");
     cFit->add_option("--folds", fitArgs->folds, "--model auto: folds of the cross-validation (default 10)")
         ->check(CLI::Range(2, 20));
+    cFit->add_option("--propagate", fitArgs->propagate,
+                     "on|off: vertices that few photos reach borrow samples from similar\n"
+                     "neighbours (README \"Propagation\"; on by default; saved in the project)")
+        ->check(CLI::IsMember({"on", "off"}));
+    cFit->add_option("--propagate-coverage", fitArgs->propagateCoverage,
+                     "propagation: vertices with fewer samples than this share of the photos\n"
+                     "that see them receive samples (default 0.5; saved)")
+        ->check(CLI::Range(0.0, 1.0));
+    cFit->add_option("--propagate-angle", fitArgs->propagateAngle,
+                     "propagation: largest angle between the normals of a vertex and the\n"
+                     "neighbour that lends to it, degrees (default 30; saved)")
+        ->check(CLI::Range(0.1, 89.9));
     cFit->add_flag("--json", fitArgs->json, "machine-readable output");
     cFit->callback([fitArgs, &g, &code] { code = runCommand([&] { return runFit(*fitArgs, g); }); });
 

@@ -42,7 +42,9 @@ struct FitResult {
     std::vector<model::Coefficients> coefficients;
     std::vector<VertexState> state;
     std::vector<std::uint8_t> degree;  // polynomial degree, or the level fitted (ModelInfo::levels)
-    std::vector<std::uint16_t> sampleCount;  // saturates at 65535
+    std::vector<std::uint16_t> sampleCount;  // measured + borrowed; saturates at 65535
+    // Of those, the samples borrowed from neighbours (samples/propagation.h); empty: none.
+    std::vector<std::uint16_t> borrowed;
 
     std::size_t count(VertexState s) const;
     // Sized for n vertices of the model; storage is reused, contents are left to the caller.

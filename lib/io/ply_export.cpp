@@ -47,11 +47,11 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
             for (const char* p : {"tx", "ty", "tz", "relume_frame_nx", "relume_frame_ny", "relume_frame_nz"})
                 out += std::string("property float ") + p + "\n";
         for (const auto& name : model::coefficientNames(d->model)) out += "property float " + name + "\n";
-        out += "property uchar relume_state\nproperty ushort relume_samples\n";
+        out += "property uchar relume_state\nproperty ushort relume_samples\nproperty ushort relume_borrowed\n";
     }
     out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
     out += "property list uchar int vertex_indices\nend_header\n";
-    out.reserve(out.size() + n * (6 * 4 + (d ? (floats + 3) * 4 + 3 : 0)) + mesh.triangles.size() * 13);
+    out.reserve(out.size() + n * (6 * 4 + (d ? (floats + 3) * 4 + 5 : 0)) + mesh.triangles.size() * 13);
     for (std::size_t v = 0; v < n; ++v) {
         for (int k = 0; k < 3; ++k) put(out, mesh.positions[v][k]);
         for (int k = 0; k < 3; ++k) put(out, mesh.normals[v][k]);
@@ -65,6 +65,7 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
         for (int k = 0; k < floats; ++k) put(out, d->coefficients[v][k]);
         put(out, d->state[v]);
         put(out, d->samples[v]);
+        put(out, d->borrowed && !d->borrowed->empty() ? (*d->borrowed)[v] : std::uint16_t{0});
     }
     for (const auto& t : mesh.triangles) {
         put(out, static_cast<std::uint8_t>(3));

@@ -25,6 +25,7 @@ struct PlyModel {
     const std::vector<std::uint8_t>& state;
     const std::vector<std::uint16_t>& samples;
     std::vector<std::string> comments;  // extra header comments (one line each)
+    const std::vector<std::uint16_t>* borrowed = nullptr;  // per vertex, of `samples`; null: none
 };
 
 Status writeModelPly(const std::filesystem::path& path, const PlyModel& data);

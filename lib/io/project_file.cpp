@@ -196,6 +196,18 @@ Expected<model::Project> projectFromJson(const json& j) {
         p.settings.saturation = s.value("saturation", p.settings.saturation);
         p.settings.ambient = s.value("ambient", p.settings.ambient);
         p.settings.depthMapSize = s.value("depth_map_size", p.settings.depthMapSize);
+        if (s.contains("propagation")) {
+            const json& pr = s["propagation"];
+            auto& o = p.settings.propagation;
+            o.enabled = pr.value("enabled", o.enabled);
+            o.minCoverage = pr.value("min_coverage", o.minCoverage);
+            o.maxNormalAngleDeg = pr.value("max_normal_angle_deg", o.maxNormalAngleDeg);
+            o.maxIterations = pr.value("max_iterations", o.maxIterations);
+            if (!(o.minCoverage >= 0 && o.minCoverage <= 1) || !(o.maxNormalAngleDeg > 0 && o.maxNormalAngleDeg < 90) ||
+                o.maxIterations < 0)
+                return fail("settings.propagation out of range (min_coverage 0..1, max_normal_angle_deg 0..90, "
+                            "max_iterations ≥ 0)");
+        }
         p.nextPhotoId = j.value("next_photo_id", 1);
     } catch (const json::exception& e) {
         return fail(std::string("the manifest is malformed: ") + e.what());
@@ -258,7 +270,12 @@ json settingsToJson(const model::Settings& s) {
             {"model_selection", s.selection ? modelSelectionToJson(*s.selection) : json(nullptr)},
             {"saturation", s.saturation},
             {"ambient", s.ambient},
-            {"depth_map_size", s.depthMapSize}};
+            {"depth_map_size", s.depthMapSize},
+            {"propagation",
+             {{"enabled", s.propagation.enabled},
+              {"min_coverage", s.propagation.minCoverage},
+              {"max_normal_angle_deg", s.propagation.maxNormalAngleDeg},
+              {"max_iterations", s.propagation.maxIterations}}}};
 }
 
 Expected<model::Project> loadProject(const fs::path& folder) {

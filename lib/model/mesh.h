@@ -32,6 +32,16 @@ struct Bounds {
 
 Bounds bounds(const Mesh& mesh);
 
+// The 1-ring of every vertex (the vertices that share an edge with it), in compressed rows:
+// vertex v's neighbours are neighbours[offsets[v] .. offsets[v + 1]), sorted, without repeats.
+struct VertexRings {
+    std::vector<std::uint32_t> offsets, neighbours;
+    const std::uint32_t* begin(std::size_t v) const { return neighbours.data() + offsets[v]; }
+    const std::uint32_t* end(std::size_t v) const { return neighbours.data() + offsets[v + 1]; }
+};
+
+VertexRings vertexRings(const Mesh& mesh);
+
 // Area-weighted vertex normals (the sum of the unnormalised face normals around each vertex).
 // Vertices on no face keep a zero normal.
 void computeAreaWeightedNormals(Mesh& mesh);

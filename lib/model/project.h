@@ -65,6 +65,14 @@ struct ModelSelection {
 // lamps at low elevation never fall below a tilted vertex's horizon).
 enum class BasisFrame { Normal, View };
 
+// Sample propagation to neighbours (samples/propagation.h, METHOD.md): on by default.
+struct PropagationSettings {
+    bool enabled = true;
+    double minCoverage = 0.5;       // vertices whose coverage ratio is below this receive samples
+    double maxNormalAngleDeg = 30;  // to the neighbour that lends and to the sample's origin
+    int maxIterations = 16;
+};
+
 struct Settings {
     ReflectanceModel model = ReflectanceModel::CosCubic;
     BasisFrame frame = BasisFrame::Normal;
@@ -73,6 +81,7 @@ struct Settings {
     double saturation = 0.98;  // a sample is dropped when any linear channel is ≥ this
     double ambient = 0.0;      // rendered colour in shadow = ambient × polynomial part
     int depthMapSize = 2048;   // longest side of depth and shadow maps, pixels
+    PropagationSettings propagation;
 };
 
 struct Project {

@@ -8,6 +8,7 @@
 #include "pipeline/rti_import.h"
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
+#include "raster/views.h"
 
 namespace relume::pipeline {
 namespace fs = std::filesystem;
@@ -35,22 +36,19 @@ ExperimentResult summarise(const std::string& name, const Session& s, const fit:
     return r;
 }
 
-}  // namespace
-
-Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const SyntheticExperiment& e,
-                                                  model::ReflectanceModel model,
-                                                  const fit::FitOptions& fitOptions, const Job& job) {
+// The acquisition rendered into `folder`/acquisition (the folder emptied first) and a project
+// `folder`/NAME.relume of it: one view, its fit and control photos.
+Expected<Session> syntheticProject(const fs::path& folder, const std::string& name, const model::Mesh& mesh,
+                                   const synth::Material& material, const synth::AcquisitionSpec& spec,
+                                   const model::Settings& settings, const Job& job) {
     std::error_code ec;
-    const fs::path acquisitionFolder = folder / "acquisition";
     fs::remove_all(folder, ec);
-    auto files = synth::writeAcquisition(acquisitionFolder, *e.mesh, *e.material, e.spec, job);
+    auto files = synth::writeAcquisition(folder / "acquisition", mesh, material, spec, job);
     if (!files) return std::unexpected(files.error());
     // The project takes its mesh from a file, as a user's would.
     const fs::path meshFile = folder / "mesh.ply";
-    if (auto st = io::writeMeshPly(meshFile, *e.mesh); !st) return std::unexpected(st.error());
-    model::Settings settings;
-    settings.model = model;
-    auto s = Session::create(folder / (e.name + ".relume"), meshFile, settings);
+    if (auto st = io::writeMeshPly(meshFile, mesh); !st) return std::unexpected(st.error());
+    auto s = Session::create(folder / (name + ".relume"), meshFile, settings);
     if (!s) return std::unexpected(s.error());
     auto view = s->addView(files->view, "synthetic");
     if (!view) return std::unexpected(view.error());
@@ -59,6 +57,19 @@ Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const 
         return std::unexpected(r.error());
     if (auto r = s->addPhotos(*view, files->controlPhotos, lights, model::PhotoRole::Control, job); !r)
         return std::unexpected(r.error());
+    return s;
+}
+
+}  // namespace
+
+Expected<ExperimentResult> runSyntheticExperiment(const fs::path& folder, const SyntheticExperiment& e,
+                                                  model::ReflectanceModel model,
+                                                  const fit::FitOptions& fitOptions, const Job& job) {
+    model::Settings settings;
+    settings.model = model;
+    settings.propagation.enabled = e.propagate;
+    auto s = syntheticProject(folder, e.name, *e.mesh, *e.material, e.spec, settings, job);
+    if (!s) return std::unexpected(s.error());
     if (e.autoModel)
         if (auto chosen = selectModel(*s, {}, job); !chosen) return std::unexpected(chosen.error());
     auto fit = s->fit(job, nullptr, fitOptions);
@@ -161,6 +172,64 @@ Expected<TwoViewResult> runTwoViewExperiment(const fs::path& folder, const model
         r.alone[v] = alone->psnr[v];
     }
     return r;
+}
+
+synth::AcquisitionSpec propagationAcquisition(bool quick) {
+    synth::AcquisitionSpec spec;
+    spec.fitLights = quick ? 12 : 20;
+    spec.controlLights = quick ? 4 : 8;
+    spec.minElevationDeg = 10;
+    spec.maxElevationDeg = 70;
+    spec.width = quick ? 320 : 640;
+    spec.height = quick ? 240 : 480;
+    spec.chromeSphere = false;
+    return spec;
+}
+
+Expected<PropagationResult> runPropagationExperiment(const fs::path& folder, const model::Mesh& mesh,
+                                                     const synth::Material& material,
+                                                     const synth::AcquisitionSpec& spec, model::ReflectanceModel model,
+                                                     const Job& job) {
+    model::Settings settings;
+    settings.model = model;
+    auto s = syntheticProject(folder, "propagation", mesh, material, spec, settings, job);
+    if (!s) return std::unexpected(s.error());
+    const std::vector<bool> seen = raster::seenVertices(s->mesh(), s->project().views.front().camera,
+                                                        settings.depthMapSize, job.threads());
+    PropagationResult result;
+    fit::FitResult fits[2];
+    for (const bool on : {false, true}) {
+        model::PropagationSettings p = s->project().settings.propagation;
+        p.enabled = on;
+        if (auto st = s->setPropagation(p); !st) return std::unexpected(st.error());
+        auto fit = s->fit(job);
+        if (!fit) return std::unexpected(fit.error());
+        fits[on] = std::move(*fit);
+        PropagationSide& side = on ? result.with : result.without;
+        for (std::size_t v = 0; v < seen.size(); ++v) {
+            if (!seen[v]) continue;
+            ++side.seen;
+            side.fitted += fits[on].state[v] == fit::VertexState::Fitted;
+            side.unobserved += fits[on].state[v] == fit::VertexState::Unobserved;
+        }
+        if (on) {
+            result.receivers = s->propagationReport().receivers;
+            result.samples = s->propagationReport().samples;
+            result.iterations = s->propagationReport().iterations;
+        }
+    }
+    for (const int on : {0, 1}) {
+        PropagationSide& side = on ? result.with : result.without;
+        auto modelled = validate(*s, fits[on], {}, job);
+        if (!modelled) return std::unexpected(modelled.error());
+        ValidationOptions common;
+        common.alsoModelledBy = &fits[1 - on];
+        auto shared = validate(*s, fits[on], {}, common, job);
+        if (!shared) return std::unexpected(shared.error());
+        side.psnrModelled = modelled->meanPsnrSrgb;
+        side.psnrCommon = shared->meanPsnrSrgb;
+    }
+    return result;
 }
 
 }  // namespace relume::pipeline

@@ -29,7 +29,7 @@ struct ExperimentResult {
     double maxCoefficientError = -1;
 };
 
-// Renders the acquisition into `folder`/acquisition (reused when `reuseAcquisition` and present),
+// Renders the acquisition into `folder`/acquisition,
 // builds `folder`/NAME.relume and fits with each call's model and degree.
 struct SyntheticExperiment {
     std::string name;
@@ -37,6 +37,7 @@ struct SyntheticExperiment {
     const synth::Material* material;
     synth::AcquisitionSpec spec;
     bool autoModel = false;  // `fit --model auto` before the fit (the call's model is the start)
+    bool propagate = true;   // sample propagation (the project's default)
 };
 
 Expected<ExperimentResult> runSyntheticExperiment(const std::filesystem::path& folder,
@@ -65,5 +66,30 @@ struct TwoViewResult {
 Expected<TwoViewResult> runTwoViewExperiment(const std::filesystem::path& folder, const model::Mesh& mesh,
                                             const synth::Material& material, const synth::AcquisitionSpec& first,
                                             const synth::AcquisitionSpec& second, const Job& job = Job::quiet());
+
+// Sample propagation (issue: guided acquisition): one view of a scene with folds, fitted without
+// and with propagation from the same photos. Fitted shares count the view's seen vertices. Control
+// PSNR (sRGB) on the pixels each fit models (what `relume validate` reports; propagation models
+// more pixels, many of them the hardest, in folds) and on the pixels both fits model (the same
+// pixels for both: does borrowing harm what was already modelled?).
+struct PropagationSide {
+    std::size_t seen = 0, fitted = 0, unobserved = 0;
+    double psnrModelled = 0, psnrCommon = 0;
+};
+struct PropagationResult {
+    PropagationSide without, with;
+    std::size_t receivers = 0, samples = 0;
+    int iterations = 0;
+};
+
+// The acquisition of the propagation experiment: low lights and a modest photo count leave the
+// folds short of samples, as on site (quick: 12 fit photos at 320 × 240; else 20 at 640 × 480).
+synth::AcquisitionSpec propagationAcquisition(bool quick);
+
+Expected<PropagationResult> runPropagationExperiment(const std::filesystem::path& folder, const model::Mesh& mesh,
+                                                     const synth::Material& material,
+                                                     const synth::AcquisitionSpec& spec,
+                                                     model::ReflectanceModel model = model::ReflectanceModel::CosCubic,
+                                                     const Job& job = Job::quiet());
 
 }  // namespace relume::pipeline

@@ -8,7 +8,7 @@ Status exportPly(const Session& session, const fit::FitResult& fit, const std::f
     std::vector<std::uint8_t> state(fit.state.size());
     for (std::size_t i = 0; i < state.size(); ++i) state[i] = static_cast<std::uint8_t>(fit.state[i]);
     io::PlyModel data{session.mesh(), fit.model, fit.domain, fit.coefficients, state, fit.sampleCount,
-                      {"project " + session.project().name}};
+                      {"project " + session.project().name}, &fit.borrowed};
     return io::writeModelPly(path, data);
 }
 

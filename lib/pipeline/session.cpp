@@ -20,6 +20,7 @@
 #include "fit/coverage.h"
 #include "raster/views.h"
 #include "render/coverage_image.h"
+#include "samples/propagation.h"
 #include "samples/sample_cache.h"
 
 namespace relume::pipeline {
@@ -160,6 +161,7 @@ Status Session::setCamera(int view, const model::Camera& camera, std::string sou
 void Session::dropSamplesOfView(int view) {
     for (const auto& p : m_project.photos)
         if (p.view == view && m_store.remove(p.id)) m_momentsValid = false;
+    if (static_cast<std::size_t>(view) < m_seen.size()) m_seen[view].clear();
 }
 
 Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::path>& files,
@@ -418,10 +420,24 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
     auto s = updateSamples(job);
     if (!s) return std::unexpected(s.error());
     if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
+    withdrawBorrowed(job.threads());
     job.report(0.0, "fitting");
     auto fitted = fitMoments(options, job);
     if (!fitted) return std::unexpected(fitted.error());
+    m_propagationReport = {};
+    if (m_project.settings.propagation.enabled) {
+        // The fit without the borrowed samples first, for the report of what propagation adds.
+        const std::size_t without = fitted->count(fit::VertexState::Fitted);
+        lendSamples(job);
+        if (m_borrowedIn) {
+            fitted = fitMoments(options, job);
+            if (!fitted) return std::unexpected(fitted.error());
+        }
+        m_propagationReport.fittedWithout = without;
+        m_propagationReport.fittedWith = fitted->count(fit::VertexState::Fitted);
+    }
     fit::FitResult r = std::move(*fitted);
+    s->propagation = m_propagationReport;
     s->device = m_gpuFitter && usesMoments() ? "gpu" : "cpu";
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
@@ -442,6 +458,7 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     bool fromCache = false;
     auto s = samplesFor(*p, job, &fromCache);
     if (!s) return std::unexpected(s.error());
+    withdrawBorrowed(job.threads());  // before the store changes: the loans point into its photos
     if (usesMoments()) {
         if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
         m_moments.add(m_mesh, *s, job.threads());
@@ -450,7 +467,59 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
         m_equations.add(m_mesh, *s, job.threads());
     }
     m_store.add(std::move(*s));
+    m_propagationReport = {};
+    if (m_project.settings.propagation.enabled) lendSamples(job);
     return fitMoments({}, job);
+}
+
+Status Session::setPropagation(const model::PropagationSettings& settings) {
+    if (!(settings.minCoverage >= 0 && settings.minCoverage <= 1))
+        return fail("the propagation's coverage threshold must lie in 0..1");
+    if (!(settings.maxNormalAngleDeg > 0 && settings.maxNormalAngleDeg < 90))
+        return fail("the propagation's normal angle must lie between 0 and 90 degrees");
+    if (settings.maxIterations < 0) return fail("the propagation's iteration limit cannot be negative");
+    const model::Settings before = m_project.settings;
+    m_project.settings.propagation = settings;
+    if (auto st = save(); !st) {
+        m_project.settings = before;
+        return st;
+    }
+    return {};
+}
+
+const std::vector<bool>& Session::seenBy(int view, int threads) {
+    if (m_seen.size() < m_project.views.size()) m_seen.resize(m_project.views.size());
+    auto& seen = m_seen[view];
+    if (seen.empty())
+        seen = raster::seenVertices(m_mesh, m_project.views[view].camera, m_project.settings.depthMapSize, threads);
+    return seen;
+}
+
+void Session::withdrawBorrowed(int threads) {
+    if (!m_borrowedIn) return;
+    if (usesMoments()) m_moments.addBorrowed(m_mesh, m_store, m_propagation, -1.0, threads);
+    else m_equations.addBorrowed(m_mesh, m_store, m_propagation, -1.0, threads);
+    m_borrowedIn = false;
+}
+
+void Session::lendSamples(const Job& job) {
+    withdrawBorrowed(job.threads());
+    if (m_rings.offsets.size() != m_mesh.vertexCount() + 1) m_rings = model::vertexRings(m_mesh);
+    std::vector<const std::vector<bool>*> sees;
+    for (const auto& photo : m_store.photos()) {
+        const model::Photo* p = m_project.findPhoto(photo.photoId());
+        sees.push_back(&seenBy(p->view, job.threads()));
+    }
+    m_propagation = samples::propagateSamples(m_mesh, m_rings, m_store, sees, m_project.settings.propagation, job);
+    if (usesMoments()) m_moments.addBorrowed(m_mesh, m_store, m_propagation, +1.0, job.threads());
+    else m_equations.addBorrowed(m_mesh, m_store, m_propagation, +1.0, job.threads());
+    m_borrowedIn = true;
+    auto& r = m_propagationReport;
+    r.enabled = true;
+    r.receivers = m_propagation.receivers;
+    r.samples = m_propagation.samples;
+    r.iterations = m_propagation.iterations;
+    r.converged = m_propagation.converged;
 }
 
 Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options) {
@@ -479,6 +548,7 @@ Status Session::refreshMoments(const Job& job) {
         m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
         m_moments = samples::Moments();  // only one set of accumulators is held
         m_momentsValid = true;
+        m_borrowedIn = false;
         return {};
     }
     if (m_momentsValid && m_moments.model() == settings.model && m_moments.vertexCount() == m_mesh.vertexCount())
@@ -492,6 +562,7 @@ Status Session::refreshMoments(const Job& job) {
         m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
     }
     m_momentsValid = true;
+    m_borrowedIn = false;
     return {};
 }
 
@@ -499,13 +570,16 @@ Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, con
     fit::FitResult r;
     if (!usesMoments()) {
         fit::fitVertices(m_equations, options, job, r);
-        return r;
-    }
-    if (!m_gpuFitter) {
+    } else if (!m_gpuFitter) {
         fit::fitVertices(m_moments, options, job, r);
-        return r;
+    } else if (auto st = m_gpuFitter->fit(m_moments, options, r, m_gpuOptions, job); !st) {
+        return std::unexpected(st.error());
     }
-    if (auto st = m_gpuFitter->fit(m_moments, options, r, m_gpuOptions, job); !st) return std::unexpected(st.error());
+    if (m_borrowedIn) {
+        r.borrowed.assign(r.vertexCount(), 0);
+        for (const auto& photo : m_propagation.borrowed)
+            for (const auto& b : photo) r.borrowed[b.vertex] = static_cast<std::uint16_t>(std::min(65535, r.borrowed[b.vertex] + 1));
+    }
     return r;
 }
 

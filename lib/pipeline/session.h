@@ -61,12 +61,23 @@ struct LpImport {
     std::vector<std::string> notes;
 };
 
+// What sample propagation did in a fit (samples/propagation.h).
+struct PropagationReport {
+    bool enabled = false;
+    std::size_t receivers = 0, samples = 0;  // vertices given samples; samples borrowed
+    int iterations = 0;
+    bool converged = true;
+    // Fitted vertices without the borrowed samples and with them (a full fit computes both).
+    std::size_t fittedWithout = 0, fittedWith = 0;
+};
+
 struct FitSummary {
     std::size_t photosUsed = 0, photosProjected = 0, photosFromCache = 0, photosFailed = 0;
     std::size_t samples = 0;
     std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
     std::size_t sampleStoreBytes = 0;
     std::string device = "cpu";  // where the fit ran: "cpu" | "gpu"
+    PropagationReport propagation;
 };
 
 // How well a view's visible vertices are covered (METHOD.md "Coverage"): visible = facing the
@@ -168,6 +179,11 @@ public:
     Status setModel(model::ReflectanceModel m, std::optional<model::FitDomain> domain = std::nullopt,
                     std::optional<model::ModelSelection> selection = std::nullopt);
 
+    // Sample propagation for the next fits (README "Propagation"); saved in the project.
+    Status setPropagation(const model::PropagationSettings& settings);
+    // What propagation did in the last fit or ingest.
+    const PropagationReport& propagationReport() const { return m_propagationReport; }
+
     // Colour calibration (README "Colour calibration"). calibrateColor measures the chart, fits
     // the correction and stores it in the view; the view's photos are re-projected at the next
     // fit. On any failure the view keeps its previous correction. clearColor removes it.
@@ -240,6 +256,19 @@ private:
     bool usesMoments() const;
     // Sets m_mesh.frameNormals from Settings::frame (the first view's axis, or none).
     void updateBasisFrame();
+    // Sample propagation: the borrowed samples last computed, whether the active accumulators
+    // hold them, the 1-ring (computed on first use) and each view's seen vertices (dropped with
+    // the view's samples).
+    samples::Propagation m_propagation;
+    bool m_borrowedIn = false;
+    PropagationReport m_propagationReport;
+    model::VertexRings m_rings;
+    std::vector<std::vector<bool>> m_seen;
+    const std::vector<bool>& seenBy(int view, int threads);
+    // Takes the borrowed samples out of the active accumulators (before the store changes).
+    void withdrawBorrowed(int threads);
+    // Computes the propagation on the current store and adds it to the active accumulators.
+    void lendSamples(const Job& job);
     std::optional<fit::GpuFitter> m_gpuFitter;
     std::optional<samples::GpuMoments> m_gpuMoments;
     fit::GpuFitOptions m_gpuOptions;

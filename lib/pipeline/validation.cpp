@@ -67,6 +67,11 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
             return fail(session.photoPath(p).string() + ": size differs from its view's camera");
         auto rendered = render::renderRelit(session.mesh(), fit, camera, *p.light, ro, job);
         cv::Mat mask = rendered.modelled.clone();
+        if (options.alsoModelledBy) {
+            render::RenderOptions quick = ro;
+            quick.shadows = false;  // only the coverage of the other fit matters
+            mask &= render::renderRelit(session.mesh(), *options.alsoModelledBy, camera, *p.light, quick, job).modelled;
+        }
         if (options.allPixels) {
             mask = gridMask(camera.height, camera.width, std::max(1, options.pixelStep));
             quantiseToSrgb8(rendered.rgba);

@@ -33,6 +33,8 @@ struct ValidationOptions {
     // saved image would be; with `pixelStep` 2, every second pixel in both directions.
     bool allPixels = false;
     int pixelStep = 1;
+    // Comparing two fits on the same pixels: only pixels this other fit models count as well.
+    const fit::FitResult* alsoModelledBy = nullptr;
 };
 
 // Writes error maps (PNG) into errorMapFolder when it is not empty. Fails when the project has no

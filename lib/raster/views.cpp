@@ -141,4 +141,17 @@ bool ShadowMap::lit(const Eigen::Vector3f& p, const Eigen::Vector3f& n) const {
     return n.dot(m_l) > 0 && unoccluded(p, n);
 }
 
+std::vector<bool> seenVertices(const model::Mesh& mesh, const model::Camera& camera, int maxSize, int threads) {
+    const CameraDepthMap depth(mesh, camera, maxSize, threads);
+    const Eigen::Vector3f center = camera.center().cast<float>();
+    std::vector<bool> seen(mesh.vertexCount(), false);
+    for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
+        const Eigen::Vector3f& p = mesh.positions[v];
+        if (mesh.normals[v].dot(center - p) <= 0 || !depth.visible(p, mesh.normals[v])) continue;
+        const auto pix = camera.project(p.cast<double>());
+        seen[v] = pix && pix->x() >= 0 && pix->y() >= 0 && pix->x() <= camera.width - 1 && pix->y() <= camera.height - 1;
+    }
+    return seen;
+}
+
 }  // namespace relume::raster

@@ -66,6 +66,10 @@ private:
     float m_constantBias;
 };
 
+// Which vertices the camera sees: facing it (N·E > 0), not hidden in its depth map (rendered at
+// most maxSize pixels on the longest side) and projecting inside the image.
+std::vector<bool> seenVertices(const model::Mesh& mesh, const model::Camera& camera, int maxSize, int threads);
+
 // Screen positions of the mesh's vertices for a pinhole camera without distortion (w = 1/z).
 std::vector<ScreenVertex> projectPinhole(const model::Mesh& mesh, const model::Camera& camera);
 

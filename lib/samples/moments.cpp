@@ -146,6 +146,21 @@ void Moments::subtract(const model::Mesh& mesh, const PhotoSamples& photo, int t
         [&](std::size_t b, std::size_t e) { accumulate(mesh, photo, b, e, -1.0); }, 64);
 }
 
+void Moments::addBorrowed(const model::Mesh& mesh, const SampleStore& store, const Propagation& propagation,
+                          double sign, int threads) {
+    const bool cosine = m_model == model::ReflectanceModel::CosCubic;
+    parallelRanges(m_moments.size(), threads, [&](std::size_t begin, std::size_t end) {
+        forEachBorrowed(propagation, begin, end, [&](std::size_t p, const BorrowedSample& b) {
+            const PhotoSamples& photo = store.photos()[p];
+            const Eigen::Vector3f& n = mesh.normals[b.origin];
+            Accumulator a;
+            a.add(dot3(photo.light(), reflectedEye(mesh.positions[b.origin], n, photo.cameraCenter())),
+                  dot3(n, photo.light()), photo.rgb()[photo.indexOf(b.origin)], cosine, sign);
+            a.addTo(m_moments[b.vertex], m_counts[b.vertex]);
+        });
+    });
+}
+
 std::vector<Eigen::Vector3f> cameraCenterGroups(const SampleStore& store, std::vector<std::uint32_t>& groupOf) {
     const auto& photos = store.photos();
     std::vector<Eigen::Vector3f> centers;

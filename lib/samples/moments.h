@@ -10,6 +10,7 @@
 
 #include "model/mesh.h"
 #include "model/reflectance.h"
+#include "samples/propagation.h"
 #include "samples/sample_store.h"
 
 namespace relume::samples {
@@ -36,6 +37,12 @@ public:
     void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     // Inverse of add (up to rounding); used when a photo is removed or its light corrected.
     void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
+
+    // Borrowed samples (samples/propagation.h) added (sign +1) or taken out again (−1): each
+    // with its origin's x and N·L and colour, into the receiving vertex's sums. `store` is the
+    // one the propagation was computed from.
+    void addBorrowed(const model::Mesh& mesh, const SampleStore& store, const Propagation& propagation,
+                     double sign, int threads = 1);
 
     model::ReflectanceModel model() const { return m_model; }
     // For the GPU twin, which computes the sums elsewhere: sized storage to write into.

@@ -105,4 +105,19 @@ void NormalEquations::subtract(const model::Mesh& mesh, const PhotoSamples& phot
         vertexCount(), threads, [&](std::size_t b, std::size_t e) { accumulate(mesh, photo, b, e, -1.0); }, 64);
 }
 
+void NormalEquations::addBorrowed(const model::Mesh& mesh, const SampleStore& store,
+                                  const Propagation& propagation, double sign, int threads) {
+    parallelRanges(vertexCount(), threads, [&](std::size_t begin, std::size_t end) {
+        float phi[model::kMaxBasis];
+        double y[3];
+        forEachBorrowed(propagation, begin, end, [&](std::size_t p, const BorrowedSample& b) {
+            const PhotoSamples& photo = store.photos()[p];
+            model::evaluateBasis(m_model, basisInput(mesh, b.origin, photo.cameraCenter(), photo.light()), phi);
+            sampleInDomain(photo.rgb()[photo.indexOf(b.origin)], m_domain, y);
+            addSampleToRow(m_data.data() + b.vertex * m_stride, m_terms, phi, y, sign);
+            m_counts[b.vertex] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
+        });
+    });
+}
+
 }  // namespace relume::samples

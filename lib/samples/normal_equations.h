@@ -12,6 +12,7 @@
 #include "model/mesh.h"
 #include "model/reflectance.h"
 #include "model/tangent_frame.h"
+#include "samples/propagation.h"
 #include "samples/sample_store.h"
 
 namespace relume::samples {
@@ -35,6 +36,10 @@ public:
                  const SampleStore& store, int threads);
     void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
+    // Borrowed samples added (+1) or taken out (−1), with the origin's basis input and colour
+    // (as Moments::addBorrowed).
+    void addBorrowed(const model::Mesh& mesh, const SampleStore& store, const Propagation& propagation,
+                     double sign, int threads = 1);
 
     model::ReflectanceModel model() const { return m_model; }
     model::FitDomain domain() const { return m_domain; }

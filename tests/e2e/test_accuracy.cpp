@@ -22,6 +22,9 @@ TEST(Accuracy, ExactCubicIsRecovered) {
     e.spec.minElevationDeg = 5;
     e.spec.fitLights = 30;
     e.spec.controlLights = 4;
+    // The fit's exactness: every vertex from its own samples (a borrowed sample carries its
+    // neighbour's slightly different coefficients).
+    e.propagate = false;
     auto r = pipeline::runSyntheticExperiment(dir.path(), e, model::ReflectanceModel::Cubic);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_GT(r->fitted, r->vertices / 3);

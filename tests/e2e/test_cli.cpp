@@ -119,9 +119,9 @@ TEST(Cli, FullSessionWithJson) {
     const std::string header = bytes.substr(0, headerEnd);
     for (const char* line : {"format binary_little_endian 1.0", "comment relume model cos-cubic", "property float relume_r0",
                              "property float relume_b3", "property uchar relume_state", "property ushort relume_samples",
-                             "property list uchar int vertex_indices"})
+                             "property ushort relume_borrowed", "property list uchar int vertex_indices"})
         EXPECT_NE(header.find(line), std::string::npos) << line;
-    EXPECT_EQ(bytes.size(), headerEnd + 2562 * (18 * 4 + 3) + 5120 * 13);
+    EXPECT_EQ(bytes.size(), headerEnd + 2562 * (18 * 4 + 5) + 5120 * 13);
     OpenMesh::TriMesh_ArrayKernelT<> om;  // a generic PLY reader takes it
     ASSERT_TRUE(OpenMesh::IO::read_mesh(om, ply.string()));
     EXPECT_EQ(om.n_vertices(), 2562u);

@@ -2,6 +2,7 @@
 // --exclude-used), a view without photos (a first set, said so), and that the project is unchanged.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 
 #include "cli_run.h"
@@ -114,4 +115,70 @@ TEST(CliCoverage, SaysEnoughOrNotYetAndWritesTheImage) {
     const auto refused = runRelume({"coverage", p.project.string(), "--image", image2.string()});
     EXPECT_EQ(refused.exitCode, 1);
     EXPECT_NE(refused.err.find("give --view too"), std::string::npos) << refused.err;
+}
+
+// Propagation through `relume fit` (issue: guided acquisition): on by default, reported in the
+// JSON, switched off and on again with --propagate (saved in the project), reversible (the
+// measured samples never change), and bad values refused with the project unchanged.
+TEST(CliPropagation, FitBorrowsSamplesByDefaultAndTheSwitchIsSavedAndReversible) {
+    SuggestProject p;
+    const std::string ps = p.project.string();
+    auto manifest = [&] { return nlohmann::json::parse(test::readText(p.project / "project.json")); };
+    EXPECT_EQ(manifest()["settings"]["propagation"]["enabled"], true);
+    EXPECT_EQ(manifest()["settings"]["propagation"]["min_coverage"], 0.5);
+    EXPECT_EQ(manifest()["settings"]["propagation"]["max_normal_angle_deg"], 30.0);
+
+    const auto on = relumeJson({"fit", ps, "--json"});
+    const auto& pr = on["propagation"];
+    EXPECT_EQ(pr["enabled"], true);
+    // Six lights on a sphere leave a band near the terminator short of samples.
+    EXPECT_GT(pr["receivers"].get<int>(), 10) << on.dump();
+    EXPECT_GE(pr["samples"].get<int>(), pr["receivers"].get<int>());
+    EXPECT_GT(pr["fitted_with"].get<int>(), pr["fitted_without"].get<int>());
+    EXPECT_EQ(on["fitted"], pr["fitted_with"]);
+
+    const auto off = relumeJson({"fit", ps, "--propagate", "off", "--json"});
+    EXPECT_EQ(off["propagation"]["enabled"], false);
+    EXPECT_EQ(off["propagation"]["receivers"], 0);
+    EXPECT_EQ(off["fitted"], pr["fitted_without"]);
+    EXPECT_EQ(off["samples"], on["samples"]);  // borrowed samples are never stored
+    EXPECT_EQ(manifest()["settings"]["propagation"]["enabled"], false);
+    const auto text = runRelume({"fit", ps});
+    EXPECT_NE(text.out.find("propagation: off (on: --propagate on)"), std::string::npos) << text.out;
+
+    const auto again = relumeJson({"fit", ps, "--propagate", "on", "--json"});
+    EXPECT_EQ(again["fitted"], on["fitted"]);
+    EXPECT_EQ(again["propagation"]["samples"], pr["samples"]);
+    EXPECT_EQ(manifest()["settings"]["propagation"]["enabled"], true);
+
+    // The PLY marks them: relume_borrowed, the last vertex property (cos-cubic: 6 + 12 floats,
+    // uchar state, ushort samples, ushort borrowed), sums to the samples borrowed.
+    const fs::path ply = p.dir / "model.ply";
+    ASSERT_EQ(runRelume({"export", ps, "--ply", ply.string()}).exitCode, 0);
+    const std::string bytes = test::readText(ply);
+    const std::size_t body = bytes.find("end_header\n") + 11;
+    const std::string header = bytes.substr(0, body);
+    ASSERT_NE(header.find("property ushort relume_samples\nproperty ushort relume_borrowed\nelement face"), std::string::npos);
+    const int vertices = std::stoi(header.substr(header.find("element vertex ") + 15));
+    long borrowed = 0;
+    for (int v = 0; v < vertices; ++v) {
+        std::uint16_t b = 0;
+        std::memcpy(&b, bytes.data() + body + static_cast<std::size_t>(v) * 77 + 75, 2);
+        borrowed += b;
+    }
+    EXPECT_EQ(borrowed, pr["samples"].get<long>());
+
+    const auto narrow = relumeJson({"fit", ps, "--propagate-angle", "5", "--propagate-coverage", "0.3", "--json"});
+    EXPECT_LT(narrow["propagation"]["samples"].get<int>(), pr["samples"].get<int>());
+    EXPECT_EQ(manifest()["settings"]["propagation"]["max_normal_angle_deg"], 5.0);
+
+    const std::string before = test::readText(p.project / "project.json");
+    for (const std::vector<std::string>& bad : {std::vector<std::string>{"fit", ps, "--propagate", "maybe"},
+                                                std::vector<std::string>{"fit", ps, "--propagate-coverage", "1.5"},
+                                                std::vector<std::string>{"fit", ps, "--propagate-angle", "95"}}) {
+        const auto r = runRelume(bad);
+        EXPECT_NE(r.exitCode, 0) << bad[2];
+        EXPECT_NE(r.err.find("relume: error: " + bad[2]), std::string::npos) << r.err;
+        EXPECT_EQ(test::readText(p.project / "project.json"), before) << bad[2];
+    }
 }

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/mesh_io.h"
+#include "pipeline/experiments.h"
 #include "pipeline/guide_experiment.h"
 #include "support/test_support.h"
 #include "synth/materials.h"
@@ -47,4 +48,30 @@ TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
 }
 
 }  // namespace
+}  // namespace relume
+
+// Propagation (issue: guided acquisition) on the dragon, whose folds few low lights reach: the
+// borrowed samples raise the share of fitted vertices, and the control PSNR on the pixels both
+// fits model does not fall (measured: 68.9 % → 93.9 % fitted, 23.46 → 25.11 dB).
+namespace relume {
+
+TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
+    test::TempDir dir;
+    auto loaded = io::loadMesh(test::dataPath("meshes/dragon/dragon.ply"));
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
+    auto r = pipeline::runPropagationExperiment(dir.path(), loaded->mesh, material,
+                                                pipeline::propagationAcquisition(true));
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_GT(r->without.seen, 10000u);
+    const double before = static_cast<double>(r->without.fitted) / r->without.seen;
+    const double after = static_cast<double>(r->with.fitted) / r->with.seen;
+    EXPECT_GE(after, before + 0.15) << before << " → " << after;
+    EXPECT_LT(r->with.unobserved, r->without.unobserved / 3);
+    EXPECT_GE(r->with.psnrCommon, r->without.psnrCommon);
+    EXPECT_GE(r->with.psnrModelled, r->without.psnrModelled);
+    EXPECT_GT(r->receivers, 1000u);
+    EXPECT_GE(r->iterations, 2);
+}
+
 }  // namespace relume

@@ -22,6 +22,8 @@ model::Project sampleProject() {
     ph.status = model::PhotoStatus::Projected;
     p.photos.push_back(ph);
     p.settings.model = model::ReflectanceModel::Cubic;
+    p.settings.propagation.enabled = false;
+    p.settings.propagation.maxNormalAngleDeg = 20;
     p.nextPhotoId = 8;
     return p;
 }
@@ -38,7 +40,26 @@ TEST(ProjectFile, RoundTrip) {
     EXPECT_EQ(p->photos[0].status, model::PhotoStatus::Projected);
     EXPECT_LT((*p->photos[0].light - Eigen::Vector3d(0, 0.6, 0.8)).norm(), 1e-12);
     EXPECT_EQ(p->settings.model, model::ReflectanceModel::Cubic);
+    EXPECT_FALSE(p->settings.propagation.enabled);
+    EXPECT_EQ(p->settings.propagation.maxNormalAngleDeg, 20);
+    EXPECT_EQ(p->settings.propagation.minCoverage, 0.5);
     EXPECT_EQ(p->nextPhotoId, 8);
+}
+
+TEST(ProjectFile, PropagationSettingsDefaultAndRange) {
+    test::TempDir dir;
+    auto j = io::projectToJson(sampleProject());
+    j["settings"].erase("propagation");  // a project from before propagation: on, METHOD.md's values
+    test::writeText(dir / "project.json", j.dump());
+    auto old = io::loadProject(dir.path());
+    ASSERT_TRUE(old) << old.error().message;
+    EXPECT_TRUE(old->settings.propagation.enabled);
+    EXPECT_EQ(old->settings.propagation.maxNormalAngleDeg, 30);
+    j["settings"]["propagation"] = {{"enabled", true}, {"min_coverage", 1.5}};
+    test::writeText(dir / "project.json", j.dump());
+    auto bad = io::loadProject(dir.path());
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("settings.propagation out of range"), std::string::npos) << bad.error().message;
 }
 
 TEST(ProjectFile, NewerSchemaIsRefusedClearly) {

@@ -102,6 +102,8 @@ TEST(Session, IncrementalIngestEqualsTheBatchFit) {
         ASSERT_TRUE(r) << r.error().message;
         last = *r;
     }
+    // Propagation (on by default) took part after every photo, as in the batch fit.
+    EXPECT_GT(s.propagationReport().samples, 0u);
     auto reopened = pipeline::Session::open(s.folder());
     ASSERT_TRUE(reopened);
     pipeline::FitSummary summary;
