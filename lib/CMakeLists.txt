@@ -46,7 +46,7 @@ relume_module(gpu
 
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
-          samples/gpu_moments.cpp samples/normal_equations.cpp samples/propagation.cpp
+          samples/gpu_moments.cpp samples/gpu_projection.cpp samples/normal_equations.cpp samples/propagation.cpp
   DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib

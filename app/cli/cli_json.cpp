@@ -74,6 +74,7 @@ json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, st
             {"vertices", vertices},
             {"photos_used", f.photosUsed},
             {"photos_projected", f.photosProjected},
+            {"photos_projected_gpu", f.photosProjectedGpu},
             {"photos_from_cache", f.photosFromCache},
             {"photos_failed", f.photosFailed},
             {"samples", f.samples},

@@ -23,6 +23,7 @@
 #include "model/light.h"
 #include "pipeline/experiments.h"
 #include "samples/gpu_moments.h"
+#include "samples/gpu_projection.h"
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
@@ -132,14 +133,18 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     auto device = openDevice(g);
     std::optional<fit::GpuFitter> gpuFitter;
     std::optional<samples::GpuMoments> gpuMoments;
+    std::optional<samples::GpuProjector> gpuProjector;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
         auto m = samples::GpuMoments::create(*device->context);
-        if (f && m) {
+        auto p = samples::GpuProjector::create(*device->context);
+        if (f && m && p) {
             gpuFitter.emplace(std::move(*f));
             gpuMoments.emplace(std::move(*m));
+            gpuProjector.emplace(std::move(*p));
         } else {
-            std::cerr << "relume: warning: the GPU is not benchmarked: " << (f ? m.error() : f.error()).message << std::endl;
+            std::cerr << "relume: warning: the GPU is not benchmarked: "
+                      << (!f ? f.error() : !m ? m.error() : p.error()).message << std::endl;
         }
     }
     const std::string fitName = "fit_from_moments/" + sizes;
@@ -252,7 +257,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(2);
-    benchmark::RegisterBenchmark(("project_photo/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP").c_str(),
+    const std::string projectName = "project_photo/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP";
+    benchmark::RegisterBenchmark((projectName + "/cpu").c_str(),
                                  [&](benchmark::State& st) {
                                      samples::ProjectionOptions o;
                                      for (auto _ : st) {
@@ -262,6 +268,17 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(3);
+    if (gpuProjector)  // the photo and the mesh upload count: a new photo arrives each time
+        benchmark::RegisterBenchmark((projectName + "/gpu").c_str(),
+                                     [&](benchmark::State& st) {
+                                         samples::ProjectionOptions o;
+                                         for (auto _ : st) {
+                                             auto s = gpuProjector->project(w->mesh, w->camera, w->light, w->photo, 1, o);
+                                             if (!s) st.SkipWithError(s.error().message.c_str());
+                                             else benchmark::DoNotOptimize(s->keptCount());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(3);
     // Chrome sphere: the outline on a whole photo, then highlight + direction per photo.
     const model::Camera sphereCamera =
         synth::lookAtCamera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, pw, ph, 40);
@@ -319,7 +336,10 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         };
         const double fitCpu = seconds(fitName, false), fitGpu = seconds(fitName, true);
         const double refitCpu = seconds(refitName, false), refitGpu = seconds(refitName, true);
+        const double projectCpu = seconds(projectName, false), projectGpu = seconds(projectName, true);
         gpu = {{"device", device->description},
+               {"project_cpu_seconds", projectCpu}, {"project_gpu_seconds", projectGpu},
+               {"project_speedup", projectGpu > 0 ? projectCpu / projectGpu : 0.0},
                {"fit_cpu_seconds", fitCpu}, {"fit_gpu_seconds", fitGpu},
                {"fit_speedup", fitGpu > 0 ? fitCpu / fitGpu : 0.0},
                {"full_refit_cpu_seconds", refitCpu}, {"full_refit_gpu_seconds", refitGpu},
@@ -329,7 +349,9 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << "  fit from moments: CPU " << fitCpu * 1e3 << " ms, GPU " << fitGpu * 1e3 << " ms, GPU "
                       << fitCpu / fitGpu << "× the CPU's speed\n"
                       << "  full refit (moments + fit): CPU " << refitCpu * 1e3 << " ms, GPU " << refitGpu * 1e3
-                      << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n";
+                      << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n"
+                      << "  project a photo: CPU " << projectCpu * 1e3 << " ms, GPU " << projectGpu * 1e3 << " ms, GPU "
+                      << projectCpu / projectGpu << "× the CPU's speed\n";
     } else if (!a.json) {
         std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
                   << "); `relume bench --only speed --device gpu` measures one\n";

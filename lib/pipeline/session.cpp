@@ -343,7 +343,8 @@ fs::path Session::cachePath(const model::Photo& p) const {
 }
 
 Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const Job& job,
-                                                    bool* fromCache) {
+                                                    bool* fromCache, bool* onGpu) {
+    if (onGpu) *onGpu = false;
     const std::uint64_t key = cacheKey(p);
     if (auto cached = samples::readSampleCache(cachePath(p), key, m_mesh.vertexCount())) {
         *fromCache = true;
@@ -352,8 +353,15 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
     *fromCache = false;
     auto image = io::loadLinearImage(photoPath(p));
     if (!image) return std::unexpected(image.error());
-    auto projected = samples::projectPhoto(m_mesh, m_project.views[p.view].camera, *p.light, image->rgb,
-                                           p.id, projectionOptions(p.view), job);
+    const auto& camera = m_project.views[p.view].camera;
+    Expected<samples::PhotoSamples> projected = std::unexpected(Error{"not projected"});
+    if (m_gpuProjector) {
+        projected = m_gpuProjector->project(m_mesh, camera, *p.light, image->rgb, p.id, projectionOptions(p.view), job);
+        if (!projected) log::warning(photoPath(p).string() + ": projected on the CPU (" + projected.error().message + ")");
+        else if (onGpu) *onGpu = true;
+    }
+    if (!projected)
+        projected = samples::projectPhoto(m_mesh, camera, *p.light, image->rgb, p.id, projectionOptions(p.view), job);
     if (!projected) return fail(photoPath(p).string() + ": " + projected.error().message);
     if (auto st = samples::writeSampleCache(cachePath(p), *projected, key); !st)
         log::warning("the sample cache could not be written (" + st.error().message +
@@ -387,8 +395,8 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
             ++summary.photosFromCache;
             continue;
         }
-        bool fromCache = false;
-        auto s = samplesFor(p, sub, &fromCache);
+        bool fromCache = false, onGpu = false;
+        auto s = samplesFor(p, sub, &fromCache, &onGpu);
         if (!s) {
             p.status = model::PhotoStatus::Failed;
             p.message = s.error().message;
@@ -398,6 +406,7 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
             continue;
         }
         ++(fromCache ? summary.photosFromCache : summary.photosProjected);
+        summary.photosProjectedGpu += onGpu;
         if (p.status != model::PhotoStatus::Projected) {
             p.status = model::PhotoStatus::Projected;
             p.message.clear();
@@ -527,8 +536,11 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!fitter) return std::unexpected(fitter.error());
     auto moments = samples::GpuMoments::create(context);
     if (!moments) return std::unexpected(moments.error());
+    auto projector = samples::GpuProjector::create(context);
+    if (!projector) return std::unexpected(projector.error());
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
+    m_gpuProjector.emplace(std::move(*projector));
     m_gpuOptions = options;
     return {};
 }

@@ -26,6 +26,7 @@
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
 #include "samples/gpu_moments.h"
+#include "samples/gpu_projection.h"
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
@@ -73,6 +74,7 @@ struct PropagationReport {
 
 struct FitSummary {
     std::size_t photosUsed = 0, photosProjected = 0, photosFromCache = 0, photosFailed = 0;
+    std::size_t photosProjectedGpu = 0;  // of photosProjected, on the GPU
     std::size_t samples = 0;
     std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
     std::size_t sampleStoreBytes = 0;
@@ -211,9 +213,10 @@ public:
     // updateSamples, then the moments and the per-vertex fit of the project's model.
     Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
                                  const fit::FitOptions& options = {});
-    // Runs full rebuilds of the moments and the per-vertex fit on this GPU context from now on
-    // (compiles the shaders; the context must outlive the session and be current on the calling
-    // thread). Without it: the CPU.
+    // Runs the projection of photos, full rebuilds of the moments and the per-vertex fit on this
+    // GPU context from now on (compiles the shaders; the context must outlive the session and be
+    // current on the calling thread). Without it: the CPU. A photo the GPU cannot take (beyond
+    // its storage-block limit) is projected on the CPU, with a notice.
     Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
@@ -238,8 +241,9 @@ private:
     void dropSamplesOfView(int view);
     std::uint64_t cacheKey(const model::Photo& p) const;
     std::filesystem::path cachePath(const model::Photo& p) const;
-    // Projects one photo (or loads it from the cache); sets *fromCache.
-    Expected<samples::PhotoSamples> samplesFor(const model::Photo& p, const Job& job, bool* fromCache);
+    // Projects one photo (or loads it from the cache); sets *fromCache, and *onGpu when given.
+    Expected<samples::PhotoSamples> samplesFor(const model::Photo& p, const Job& job, bool* fromCache,
+                                               bool* onGpu = nullptr);
 
     std::filesystem::path m_folder;
     model::Project m_project;
@@ -271,6 +275,7 @@ private:
     void lendSamples(const Job& job);
     std::optional<fit::GpuFitter> m_gpuFitter;
     std::optional<samples::GpuMoments> m_gpuMoments;
+    std::optional<samples::GpuProjector> m_gpuProjector;
     fit::GpuFitOptions m_gpuOptions;
     // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);

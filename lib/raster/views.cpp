@@ -49,12 +49,17 @@ std::vector<ScreenVertex> projectPinhole(const model::Mesh& mesh, const model::C
     return out;
 }
 
+model::Camera CameraDepthMap::mapCameraFor(const model::Camera& camera, int maxSize) {
+    const double s = std::min(1.0, static_cast<double>(maxSize) / std::max(camera.width, camera.height));
+    model::Camera c = s < 1.0 ? camera.scaled(s) : camera;
+    c.dist = {0, 0, 0, 0, 0};
+    return c;
+}
+
 CameraDepthMap::CameraDepthMap(const model::Mesh& mesh, const model::Camera& camera, int maxSize,
                                int threads, bool keepTriangleIds, DepthTestOptions options)
     : m_options(options) {
-    const double s = std::min(1.0, static_cast<double>(maxSize) / std::max(camera.width, camera.height));
-    m_camera = s < 1.0 ? camera.scaled(s) : camera;
-    m_camera.dist = {0, 0, 0, 0, 0};
+    m_camera = mapCameraFor(camera, maxSize);
     m_fullFx = camera.fx;
     m_R = m_camera.R.cast<float>();
     m_t = m_camera.t.cast<float>();
@@ -91,18 +96,17 @@ bool CameraDepthMap::visible(const Eigen::Vector3f& p, const Eigen::Vector3f& n)
     return q.z() <= zMap + bias(p, n);
 }
 
-ShadowMap::ShadowMap(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, int size,
-                     int threads, DepthTestOptions options)
-    : m_options(options) {
-    m_l = lightDir.normalized();
+ShadowFrame ShadowMap::frameFor(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, int size) {
+    ShadowFrame f;
+    f.l = lightDir.normalized();
     // Any orthonormal basis (u, v) of the plane ⟂ L, chosen deterministically.
     const Eigen::Vector3f helper =
-        std::abs(m_l.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
-    m_u = m_l.cross(helper).normalized();
-    m_v = m_l.cross(m_u);
+        std::abs(f.l.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+    f.u = f.l.cross(helper).normalized();
+    f.v = f.l.cross(f.u);
     float minU = 1e30f, maxU = -1e30f, minV = 1e30f, maxV = -1e30f;
     for (const auto& p : mesh.positions) {
-        const float a = p.dot(m_u), b = p.dot(m_v);
+        const float a = p.dot(f.u), b = p.dot(f.v);
         minU = std::min(minU, a);
         maxU = std::max(maxU, a);
         minV = std::min(minV, b);
@@ -110,17 +114,33 @@ ShadowMap::ShadowMap(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, i
     }
     const float extent = std::max({maxU - minU, maxV - minV, 1e-20f});
     // One pixel of margin on each side so that border vertices fall inside.
-    m_scale = static_cast<float>(size - 3) / extent;
-    m_originU = minU - 1.0f / m_scale;
-    m_originV = minV - 1.0f / m_scale;
-    m_constantBias = options.constantBias * model::bounds(mesh).diagonal();
+    f.scale = static_cast<float>(size - 3) / extent;
+    f.originU = minU - 1.0f / f.scale;
+    f.originV = minV - 1.0f / f.scale;
+    return f;
+}
+
+std::vector<ScreenVertex> ShadowMap::screenVertices(const model::Mesh& mesh, const ShadowFrame& f) {
     std::vector<ScreenVertex> sv(mesh.positions.size());
     for (std::size_t i = 0; i < sv.size(); ++i) {
         const auto& p = mesh.positions[i];
-        sv[i] = {(p.dot(m_u) - m_originU) * m_scale, (p.dot(m_v) - m_originV) * m_scale, p.dot(m_l),
-                 true};
+        sv[i] = {(p.dot(f.u) - f.originU) * f.scale, (p.dot(f.v) - f.originV) * f.scale, p.dot(f.l), true};
     }
-    m_buffer = rasterize(sv, mesh.triangles, size, size, {false, threads});
+    return sv;
+}
+
+ShadowMap::ShadowMap(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, int size,
+                     int threads, DepthTestOptions options)
+    : m_options(options) {
+    const ShadowFrame f = frameFor(mesh, lightDir, size);
+    m_l = f.l;
+    m_u = f.u;
+    m_v = f.v;
+    m_scale = f.scale;
+    m_originU = f.originU;
+    m_originV = f.originV;
+    m_constantBias = options.constantBias * model::bounds(mesh).diagonal();
+    m_buffer = rasterize(screenVertices(mesh, f), mesh.triangles, size, size, {false, threads});
 }
 
 bool ShadowMap::unoccluded(const Eigen::Vector3f& point, const Eigen::Vector3f& n) const {

@@ -23,6 +23,9 @@ struct DepthTestOptions {
 
 class CameraDepthMap {
 public:
+    // The camera the map is rendered with: scaled so that the longest side is at most maxSize,
+    // without distortion (for the GPU twin, which renders the same map).
+    static model::Camera mapCameraFor(const model::Camera& camera, int maxSize);
     // Renders at the camera's resolution scaled so that the longest side is at most maxSize.
     CameraDepthMap(const model::Mesh& mesh, const model::Camera& camera, int maxSize, int threads,
                    bool keepTriangleIds = false, DepthTestOptions options = {});
@@ -47,8 +50,19 @@ private:
     float m_constantBias;
 };
 
+// The orthographic frame of a shadow map: map pixel = ((p·u − originU)·scale, (p·v − originV)·scale),
+// stored value p·l (larger: nearer the light).
+struct ShadowFrame {
+    Eigen::Vector3f l, u, v;
+    float originU = 0, originV = 0, scale = 1;
+};
+
 class ShadowMap {
 public:
+    // The frame a map of `size` pixels along lightDir uses, and the mesh's vertices in it (for
+    // the GPU twin, which renders the same map).
+    static ShadowFrame frameFor(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, int size);
+    static std::vector<ScreenVertex> screenVertices(const model::Mesh& mesh, const ShadowFrame& frame);
     // Orthographic view along the world-frame light direction L (towards the light).
     ShadowMap(const model::Mesh& mesh, const Eigen::Vector3f& lightDir, int size, int threads,
               DepthTestOptions options = {});

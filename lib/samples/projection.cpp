@@ -10,10 +10,9 @@
 
 namespace relume::samples {
 
-namespace {
+using projection::Outcome;
 
-// How a vertex fared; the first failing test is recorded.
-enum class Outcome : std::uint8_t { Back, Hidden, Outside, Unlit, Saturated, Kept };
+namespace {
 
 struct Bilinear {
     int x0, y0;
@@ -135,23 +134,39 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
                 const float bottom = c01[ch] + b.fx * (c11[ch] - c01[ch]);
                 value[ch] = top + b.fy * (bottom - top);
             }
-            if (options.color) {
-                value = options.color->apply(value);
-                if (value.maxCoeff() >= 1.0f) {
-                    outcome[v] = Outcome::Saturated;
-                    continue;
-                }
+            const auto rgb = projection::finishSample(value, options);
+            if (!rgb) {
+                outcome[v] = Outcome::Saturated;
+                continue;
             }
-            Rgb16 rgb;
-            for (int ch = 0; ch < 3; ++ch)
-                rgb[ch] = static_cast<std::uint16_t>(std::lround(std::clamp(value[ch], 0.0f, 1.0f) * 65535.0f));
-            colour[v] = rgb;
+            colour[v] = *rgb;
             outcome[v] = Outcome::Kept;
         }
     });
     job.checkCancelled();
+    auto out = projection::assemble(photoId, center, l, outcome, colour, stats);
+    job.report(1.0, "sampling");
+    return out;
+}
 
-    PhotoSamples out(photoId, n, center, l);
+namespace projection {
+
+std::optional<Rgb16> finishSample(const Eigen::Vector3f& linear, const ProjectionOptions& options) {
+    Eigen::Vector3f value = linear;
+    if (options.color) {
+        value = options.color->apply(value);
+        if (value.maxCoeff() >= 1.0f) return std::nullopt;
+    }
+    Rgb16 rgb;
+    for (int ch = 0; ch < 3; ++ch)
+        rgb[ch] = static_cast<std::uint16_t>(std::lround(std::clamp(value[ch], 0.0f, 1.0f) * 65535.0f));
+    return rgb;
+}
+
+PhotoSamples assemble(int photoId, const Eigen::Vector3f& center, const Eigen::Vector3f& light,
+                      const std::vector<Outcome>& outcome, const std::vector<Rgb16>& colour, ProjectionStats* stats) {
+    const std::size_t n = outcome.size();
+    PhotoSamples out(photoId, n, center, light);
     ProjectionStats s;
     for (std::size_t v = 0; v < n; ++v) {
         const Outcome o = outcome[v];
@@ -172,8 +187,9 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
     }
     out.finish();
     if (stats) *stats = s;
-    job.report(1.0, "sampling");
     return out;
 }
+
+}  // namespace projection
 
 }  // namespace relume::samples

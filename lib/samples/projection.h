@@ -55,4 +55,21 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
                                     int photoId, const ProjectionOptions& options,
                                     const Job& job = Job::quiet(), ProjectionStats* stats = nullptr);
 
+// The parts projectPhoto shares with its GPU twin (samples/gpu_projection.h).
+namespace projection {
+
+// How a vertex fared; the first failing test is recorded.
+enum class Outcome : std::uint8_t { Back, Hidden, Outside, Unlit, Saturated, Kept };
+
+// A lit, unclipped bilinear sample (linear RGB of the photo) made a stored one: the view's colour
+// correction applied, then quantised to 16 bits; nullopt when the correction leaves [0, 1).
+std::optional<Rgb16> finishSample(const Eigen::Vector3f& value, const ProjectionOptions& options);
+
+// The photo's samples (vertex order) and the statistics from every vertex's outcome and colour.
+PhotoSamples assemble(int photoId, const Eigen::Vector3f& center, const Eigen::Vector3f& light,
+                      const std::vector<Outcome>& outcome, const std::vector<Rgb16>& colour,
+                      ProjectionStats* stats);
+
+}  // namespace projection
+
 }  // namespace relume::samples

@@ -1,5 +1,6 @@
-// `--device` end to end: the same project fitted on the CPU and on the GPU (llvmpipe in CI) gives
-// the same vertex states and control-photo PSNR; `info --device` says what each choice gives; a
+// `--device` end to end: the same project fitted on the CPU and on the GPU (llvmpipe in CI), and a
+// twin project whose photos the GPU projects, give the same samples, vertex states and
+// control-photo PSNR; `info --device` says what each choice gives; a
 // machine without any GL context falls back (auto) or refuses (gpu), leaving the project as it was.
 #include <gtest/gtest.h>
 
@@ -53,6 +54,16 @@ TEST(CliDevice, GpuAndCpuFitsAgree) {
     auto validateGpu = relumeJson({"validate", p.project.string(), "--device", "gpu", "--json"});
     EXPECT_NEAR(validateCpu["mean_psnr_srgb"].get<double>(), validateGpu["mean_psnr_srgb"].get<double>(), 1e-3);
     EXPECT_GT(validateGpu["mean_psnr_srgb"].get<double>(), 30.0);
+    EXPECT_EQ(cpu["photos_projected_gpu"], 0);
+
+    // A second project whose photos the GPU projects (the first one's are cached by the CPU).
+    DeviceProject q;
+    auto projected = relumeJson({"fit", q.project.string(), "--device", "gpu", "--json"});
+    EXPECT_EQ(projected["photos_projected_gpu"], 12);
+    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"})
+        EXPECT_EQ(projected[key], cpu[key]) << key;
+    auto validateProjected = relumeJson({"validate", q.project.string(), "--device", "gpu", "--json"});
+    EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), validateCpu["mean_psnr_srgb"].get<double>(), 1e-3);
 }
 
 TEST(CliDevice, InfoSaysWhatEachChoiceGives) {

@@ -1,0 +1,189 @@
+#include "samples/gpu_projection.h"
+
+#include <algorithm>
+
+#include "gpu/shaders.h"
+#include "raster/rasterizer.h"
+
+namespace relume::samples {
+
+namespace {
+
+Expected<gpu::Buffer> upload(const void* data, std::size_t bytes) {
+    return gpu::Buffer::create(std::max<std::size_t>(bytes, 4), bytes ? data : nullptr);
+}
+
+std::vector<float> asVec4(const std::vector<model::Vec3f>& v) {
+    std::vector<float> out(v.size() * 4, 0.0f);
+    for (std::size_t i = 0; i < v.size(); ++i)
+        for (int k = 0; k < 3; ++k) out[4 * i + k] = v[i][k];
+    return out;
+}
+
+Status allocationFailed(const Error& e) {
+    return fail("the GPU projection cannot allocate its buffers (" + e.message +
+                "); use --device cpu");
+}
+
+}  // namespace
+
+Expected<GpuProjector> GpuProjector::create(gpu::Context& context) {
+    if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
+    auto rasterize = gpu::loadComputeProgram("rasterize_depth.comp");
+    if (!rasterize) return std::unexpected(rasterize.error());
+    auto project = gpu::loadComputeProgram("project_photo.comp");
+    if (!project) return std::unexpected(project.error());
+    return GpuProjector(context, std::move(*rasterize), std::move(*project));
+}
+
+Status GpuProjector::uploadMesh(const model::Mesh& mesh) {
+    if (m_mesh == &mesh && m_positionsData == mesh.positions.data() && m_vertices == mesh.vertexCount() &&
+        m_triangles == mesh.triangles.size())
+        return {};
+    m_mesh = nullptr;
+    const auto positions = asVec4(mesh.positions), normals = asVec4(mesh.normals);
+    auto p = upload(positions.data(), positions.size() * sizeof(float));
+    auto n = upload(normals.data(), normals.size() * sizeof(float));
+    auto t = upload(mesh.triangles.data(), mesh.triangles.size() * sizeof(model::Triangle));
+    for (auto* b : {&p, &n, &t})
+        if (!*b) return allocationFailed(b->error());
+    m_positions = std::move(*p);
+    m_normals = std::move(*n);
+    m_triangleBuffer = std::move(*t);
+    m_mesh = &mesh;
+    m_positionsData = mesh.positions.data();
+    m_vertices = mesh.vertexCount();
+    m_triangles = mesh.triangles.size();
+    return {};
+}
+
+Status GpuProjector::rasterize(const std::vector<raster::ScreenVertex>& vertices, int width, int height, float slack,
+                               gpu::Buffer& depth) {
+    std::vector<float> screen(vertices.size() * 4);
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+        const auto& v = vertices[i];
+        screen[4 * i] = v.x, screen[4 * i + 1] = v.y, screen[4 * i + 2] = v.w, screen[4 * i + 3] = v.valid ? 1.0f : 0.0f;
+    }
+    auto screenBuffer = upload(screen.data(), screen.size() * sizeof(float));
+    const std::vector<std::uint32_t> empty(static_cast<std::size_t>(width) * height, 0u);
+    auto map = upload(empty.data(), empty.size() * sizeof(std::uint32_t));
+    if (!screenBuffer) return allocationFailed(screenBuffer.error());
+    if (!map) return allocationFailed(map.error());
+    screenBuffer->bindStorage(0);
+    m_triangleBuffer.bindStorage(1);
+    map->bindStorage(2);
+    m_rasterize.set("uTriangles", static_cast<std::uint32_t>(m_triangles));
+    m_rasterize.set("uWidth", width);
+    m_rasterize.set("uHeight", height);
+    m_rasterize.set("uSlack", slack);
+    m_rasterize.dispatch(m_triangles);
+    depth = std::move(*map);
+    return {};
+}
+
+Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const model::Camera& camera,
+                                             const Eigen::Vector3d& light, const cv::Mat& photo, int photoId,
+                                             const ProjectionOptions& options, const Job& job, ProjectionStats* stats) {
+    if (photo.type() != CV_32FC3 || !photo.isContinuous()) return fail("internal: the photo must be continuous linear RGB float");
+    if (photo.cols != camera.width || photo.rows != camera.height)
+        return fail("the photo is " + std::to_string(photo.cols) + "×" + std::to_string(photo.rows) +
+                    " but its view's camera is " + std::to_string(camera.width) + "×" + std::to_string(camera.height));
+    if (!options.mask.empty() && (options.mask.size() != photo.size() || options.mask.type() != CV_8U))
+        return fail("the mask must be an 8-bit image of the photo's size");
+    const std::size_t photoBytes = photo.total() * 3 * sizeof(float);
+    const auto& info = m_context->info();
+    if (info.maxStorageBlockBytes > 0 && photoBytes > static_cast<std::size_t>(info.maxStorageBlockBytes))
+        return fail("the photo (" + std::to_string(photoBytes >> 20) + " MiB as float RGB) exceeds this GPU's storage "
+                    "block limit of " + std::to_string(info.maxStorageBlockBytes >> 20) + " MiB; project it on the CPU");
+    if (auto st = m_context->makeCurrent(); !st) return std::unexpected(st.error());
+    if (auto st = uploadMesh(mesh); !st) return std::unexpected(st.error());
+    const Eigen::Vector3f l = light.cast<float>().normalized();
+    const std::size_t n = mesh.vertexCount();
+    const float constantBias = options.depthTest.constantBias * model::bounds(mesh).diagonal();
+
+    job.report(0.0, "depth map on the GPU");
+    const model::Camera mapCamera = raster::CameraDepthMap::mapCameraFor(camera, options.depthMapSize);
+    gpu::Buffer cameraDepth(gpu::NoCreate), shadowDepth(gpu::NoCreate);
+    if (auto st = rasterize(raster::projectPinhole(mesh, mapCamera), mapCamera.width, mapCamera.height,
+                            raster::kSamplingSlack, cameraDepth); !st)
+        return std::unexpected(st.error());
+    job.checkCancelled();
+    job.report(0.3, "shadow map on the GPU");
+    const int shadowSize = options.depthMapSize;
+    const raster::ShadowFrame frame = raster::ShadowMap::frameFor(mesh, l, shadowSize);
+    if (options.keepShadowed) {
+        auto none = upload(nullptr, 4);
+        if (!none) return std::unexpected(allocationFailed(none.error()).error());
+        shadowDepth = std::move(*none);
+    } else if (auto st = rasterize(raster::ShadowMap::screenVertices(mesh, frame), shadowSize, shadowSize,
+                                   raster::RasterOptions{}.edgeSlack, shadowDepth); !st) {
+        return std::unexpected(st.error());
+    }
+    job.checkCancelled();
+    job.report(0.6, "sampling on the GPU");
+
+    // The parameter slots of project_photo.comp.
+    const Eigen::Matrix3f R = camera.R.cast<float>();
+    const Eigen::Vector3f t = camera.t.cast<float>(), center = camera.center().cast<float>();
+    std::vector<float> pf;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) pf.push_back(R(r, c));
+    for (const Eigen::Vector3f* v : {&t, &center, &l, &frame.u, &frame.v})
+        pf.insert(pf.end(), {v->x(), v->y(), v->z()});
+    const auto& d = options.depthTest;
+    pf.insert(pf.end(), {frame.originU, frame.originV, frame.scale, d.normalOffset, d.slopeScale, d.maxTan, constantBias,
+                         constantBias, static_cast<float>(std::max(0.0, options.minCosView)),
+                         static_cast<float>(std::max(0.0, options.minCosLight)), static_cast<float>(options.saturation)});
+    std::vector<double> pd = {mapCamera.fx, mapCamera.fy, mapCamera.cx, mapCamera.cy,
+                              camera.fx,    camera.fy,    camera.cx,    camera.cy};
+    pd.insert(pd.end(), camera.dist.begin(), camera.dist.end());
+    const std::vector<std::int32_t> pi = {mapCamera.width, mapCamera.height, photo.cols, photo.rows, shadowSize,
+                                          options.mask.empty() ? 0 : 1, static_cast<std::int32_t>(n),
+                                          options.keepShadowed ? 1 : 0, camera.hasDistortion() ? 1 : 0};
+    std::vector<std::uint8_t> maskBytes;
+    if (!options.mask.empty()) {
+        const cv::Mat m = options.mask.isContinuous() ? options.mask : options.mask.clone();
+        maskBytes.assign(m.data, m.data + m.total());
+        maskBytes.resize((maskBytes.size() + 3) / 4 * 4, 0);
+    }
+    auto photoBuffer = upload(photo.ptr<float>(), photoBytes);
+    auto maskBuffer = upload(maskBytes.data(), maskBytes.size());
+    auto pfBuffer = upload(pf.data(), pf.size() * sizeof(float));
+    auto pdBuffer = upload(pd.data(), pd.size() * sizeof(double));
+    auto piBuffer = upload(pi.data(), pi.size() * sizeof(std::int32_t));
+    auto result = gpu::Buffer::create(std::max<std::size_t>(n, 1) * 4 * sizeof(float));
+    for (auto* b : {&photoBuffer, &maskBuffer, &pfBuffer, &pdBuffer, &piBuffer, &result})
+        if (!*b) return std::unexpected(allocationFailed(b->error()).error());
+    m_positions.bindStorage(0);
+    m_normals.bindStorage(1);
+    cameraDepth.bindStorage(2);
+    shadowDepth.bindStorage(3);
+    photoBuffer->bindStorage(4);
+    maskBuffer->bindStorage(5);
+    pfBuffer->bindStorage(6);
+    pdBuffer->bindStorage(7);
+    piBuffer->bindStorage(8);
+    result->bindStorage(9);
+    m_project.dispatch(n);
+    std::vector<float> values(n * 4);
+    if (n)
+        if (auto st = result->download(0, values.size() * sizeof(float), values.data()); !st)
+            return std::unexpected(st.error());
+    job.checkCancelled();
+
+    using projection::Outcome;
+    std::vector<Outcome> outcome(n);
+    std::vector<Rgb16> colour(n);
+    for (std::size_t v = 0; v < n; ++v) {
+        outcome[v] = static_cast<Outcome>(static_cast<int>(values[4 * v + 3]));
+        if (outcome[v] != Outcome::Kept) continue;
+        const auto rgb = projection::finishSample({values[4 * v], values[4 * v + 1], values[4 * v + 2]}, options);
+        if (rgb) colour[v] = *rgb;
+        else outcome[v] = Outcome::Saturated;
+    }
+    auto out = projection::assemble(photoId, center, l, outcome, colour, stats);
+    job.report(1.0, "sampling on the GPU");
+    return out;
+}
+
+}  // namespace relume::samples
