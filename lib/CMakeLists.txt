@@ -16,18 +16,6 @@ relume_module(io
   PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
                PkgConfig::LIBXML2)
 
-relume_module(raster
-  SOURCES raster/rasterizer.cpp raster/views.cpp raster/surface_hit.cpp
-  DEPS relume::model opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
-
-# Image-to-geometry alignment: camera from point pairs (PnP), mutual-information refinement.
-relume_module(align
-  SOURCES align/reprojection.cpp align/pnp.cpp align/occlusion.cpp align/geometric_render.cpp
-          align/mutual_information.cpp align/mi_refine.cpp align/overlay.cpp
-  DEPS relume::raster opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
-
 # GPU plumbing: contexts, GL objects, the embedded shaders. Knows no domain types.
 file(GLOB RELUME_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.comp ${PROJECT_SOURCE_DIR}/shaders/*.glsl
      ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
@@ -43,6 +31,18 @@ relume_module(gpu
   SOURCES gpu/context.cpp gpu/egl_context.cpp gpu/gl_objects.cpp gpu/shaders.cpp ${RELUME_EMBEDDED_SHADERS}
   DEPS relume::base
   PRIVATE_DEPS PkgConfig::EPOXY)
+
+relume_module(raster
+  SOURCES raster/rasterizer.cpp raster/views.cpp raster/surface_hit.cpp raster/gpu_rasterizer.cpp
+  DEPS relume::model relume::gpu opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
+
+# Image-to-geometry alignment: camera from point pairs (PnP), mutual-information refinement.
+relume_module(align
+  SOURCES align/reprojection.cpp align/pnp.cpp align/occlusion.cpp align/geometric_render.cpp
+          align/mutual_information.cpp align/mi_refine.cpp align/overlay.cpp
+  DEPS relume::raster opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d)
 
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
@@ -66,8 +66,8 @@ relume_module(suggest
   DEPS relume::samples relume::raster)
 
 relume_module(render
-  SOURCES render/relight_renderer.cpp render/error_map.cpp render/coverage_image.cpp
-  DEPS relume::fit relume::raster opencv_core
+  SOURCES render/relight_renderer.cpp render/gpu_relight_renderer.cpp render/error_map.cpp render/coverage_image.cpp
+  DEPS relume::fit relume::raster relume::gpu opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
 relume_module(relief

@@ -10,8 +10,7 @@ layout(local_size_x = 64) in;
 
 #include "common.glsl"
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 positions[]; };
-layout(std430, binding = 1) readonly buffer Normals { vec4 normals[]; };
+layout(std430, binding = 0) readonly buffer Vertices { vec4 vertices[]; };  // position, normal, frame normal
 layout(std430, binding = 2) readonly buffer CameraDepth { uint cameraDepth[]; };  // ordered bits of 1/z
 layout(std430, binding = 3) readonly buffer ShadowDepth { uint shadowDepth[]; };  // ordered bits of p·l
 layout(std430, binding = 4) readonly buffer Photo { float photo[]; };             // linear RGB, row-major
@@ -20,6 +19,8 @@ layout(std430, binding = 6) readonly buffer ParamsF { float pf[]; };
 layout(std430, binding = 7) readonly buffer ParamsD { double pd[]; };
 layout(std430, binding = 8) readonly buffer ParamsI { int pi[]; };
 layout(std430, binding = 9) writeonly buffer Result { vec4 result[]; };  // rgb, outcome
+
+#include "depth_maps.glsl"
 
 // Parameter slots (samples/gpu_projection.cpp writes them in this order).
 // pf: 0..8 R (rows), 9..11 t, 12..14 camera centre, 15..17 light, 18..20 shadow u, 21..23 shadow v,
@@ -30,10 +31,6 @@ layout(std430, binding = 9) writeonly buffer Result { vec4 result[]; };  // rgb,
 //     6 vertices, 7 keep shadowed, 8 has distortion
 const float kBack = 0.0, kHidden = 1.0, kOutside = 2.0, kUnlit = 3.0, kSaturated = 4.0, kKept = 5.0;
 
-float dot3(vec3 a, vec3 b) {
-    precise float r = (a.x * b.x + a.y * b.y) + a.z * b.z;
-    return r;
-}
 vec3 pfVec(int i) { return vec3(pf[i], pf[i + 1], pf[i + 2]); }
 vec3 normalized(vec3 v) {
     precise float n = sqrt(dot3(v, v));
@@ -46,36 +43,20 @@ vec3 cameraPoint(vec3 p) {  // R p + t
     return r;
 }
 int lround(double x) { return int(x >= 0.0LF ? floor(x + 0.5LF) : ceil(x - 0.5LF)); }
-int lroundf(float x) { return int(x >= 0.0 ? floor(x + 0.5) : ceil(x - 0.5)); }
 
-float inf() { return uintBitsToFloat(0x7F800000u); }
-
-float decode(uint b) {  // rasterize_depth.comp's orderedBits, inverted; 0: empty (-inf)
-    if (b == 0u) return -inf();
-    return (b & 0x80000000u) != 0u ? uintBitsToFloat(b & 0x7FFFFFFFu) : uintBitsToFloat(~b);
-}
 float cameraW(int x, int y) { return decode(cameraDepth[uint(y) * uint(pi[0]) + uint(x)]); }
-float shadowW(int x, int y) { return decode(shadowDepth[uint(y) * uint(pi[4]) + uint(x)]); }
-bool finite(float f) { return !isinf(f) && !isnan(f); }
-
-float tanOfAngle(float cosAngle) {
-    precise float c = clamp(cosAngle, 1e-4, 1.0);
-    return min(sqrt(1.0 - c * c) / c, pf[29]);
-}
-
-// raster/views.cpp localStep, on the camera map (values 1/z, compared as depths) or the shadow map.
-float localStep(bool camera, int x, int y, int width, int height) {
-    const float w0 = camera ? cameraW(x, y) : shadowW(x, y);
-    precise float c = camera ? 1.0 / w0 : w0;
+// raster/views.cpp localStep on the camera map: values 1/z, compared as depths.
+float cameraLocalStep(int x, int y) {
+    precise float c = 1.0 / cameraW(x, y);
     float step = 0.0;
     const int dx[4] = int[4](1, -1, 0, 0), dy[4] = int[4](0, 0, 1, -1);
     for (int k = 0; k < 4; ++k) {
         const int nx = x + dx[k], ny = y + dy[k];
-        if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
-        const float w = camera ? cameraW(nx, ny) : shadowW(nx, ny);
+        if (nx < 0 || ny < 0 || nx >= pi[0] || ny >= pi[1]) continue;
+        const float w = cameraW(nx, ny);
         if (!finite(w)) continue;
-        precise float d = camera ? 1.0 / w : w;
-        step = max(step, abs(d - c));
+        precise float d = abs(1.0 / w - c);
+        step = max(step, d);
     }
     return step;
 }
@@ -97,9 +78,9 @@ ivec2 mapPixel(vec3 q) {
 float cameraBias(vec3 p, vec3 n, vec3 q) {
     const ivec2 i = mapPixel(q);
     precise float footprint = q.z / float(pd[0]);
-    precise float slope = footprint * tanOfAngle(dot3(n, normalized(pfVec(12) - p)));
+    precise float slope = footprint * tanOfAngle(dot3(n, normalized(pfVec(12) - p)), pf[29]);
     if (i.x >= 0 && i.y >= 0 && i.x < pi[0] && i.y < pi[1] && finite(cameraW(i.x, i.y)))
-        slope = max(slope, min(localStep(true, i.x, i.y, pi[0], pi[1]), footprint * pf[29]));
+        slope = max(slope, min(cameraLocalStep(i.x, i.y), footprint * pf[29]));
     precise float b = pf[28] * slope + pf[30];
     return b;
 }
@@ -163,21 +144,8 @@ bool tapsOnSameSurface(vec3 q, dvec2 pix, ivec2 p0, vec2 f, float bias) {
     return true;
 }
 
-// ShadowMap::unoccluded
-bool unoccluded(vec3 point, vec3 n) {
-    const float scale = pf[26];
-    precise float lift = pf[27] / scale;
-    precise vec3 p = vec3(point.x + n.x * lift, point.y + n.y * lift, point.z + n.z * lift);
-    precise float x = (dot3(p, pfVec(18)) - pf[24]) * scale;
-    precise float y = (dot3(p, pfVec(21)) - pf[25]) * scale;
-    const int ix = lroundf(x), iy = lroundf(y);
-    const int size = pi[4];
-    if (ix < 0 || iy < 0 || ix >= size || iy >= size) return true;
-    const float top = shadowW(ix, iy);
-    if (!finite(top)) return true;
-    precise float slope = max(tanOfAngle(dot3(n, pfVec(15))) / scale, min(localStep(false, ix, iy, size, size), pf[29] / scale));
-    precise float limit = top - (pf[28] * slope + pf[31]);
-    return dot3(p, pfVec(15)) >= limit;
+ShadowTest shadowTest() {
+    return ShadowTest(pfVec(15), pfVec(18), pfVec(21), pf[24], pf[25], pf[26], pf[27], pf[28], pf[29], pf[31], pi[4]);
 }
 
 vec3 texel(int x, int y) {
@@ -194,7 +162,7 @@ bool masked(dvec2 pix) {
 void main() {
     const uint v = dispatchIndex();
     if (v >= uint(pi[6])) return;
-    const vec3 p = positions[v].xyz, n = normals[v].xyz;
+    const vec3 p = vertices[3u * v].xyz, n = vertices[3u * v + 1u].xyz;
     result[v] = vec4(0.0, 0.0, 0.0, kBack);
     const vec3 e = normalized(pfVec(12) - p);
     if (!(dot3(n, e) > pf[32])) return;
@@ -212,7 +180,7 @@ void main() {
     if (!tapsOnSameSurface(q, pix, p0, f, tapBias)) return;
     if (masked(pix)) return;
     result[v].w = kUnlit;
-    if (pi[7] == 0 && (!(dot3(n, pfVec(15)) > pf[33]) || !unoccluded(p, n))) return;
+    if (pi[7] == 0 && (!(dot3(n, pfVec(15)) > pf[33]) || !shadowUnoccluded(shadowTest(), p, n))) return;
     const vec3 c00 = texel(p0.x, p0.y), c10 = texel(p0.x + 1, p0.y);
     const vec3 c01 = texel(p0.x, p0.y + 1), c11 = texel(p0.x + 1, p0.y + 1);
     const float sat = pf[34];

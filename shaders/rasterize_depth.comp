@@ -2,7 +2,9 @@
 // (lib/raster/rasterizer.cpp). One invocation per triangle walks its pixel box with the CPU's
 // edge tests and interpolation, in the same operation order (`precise`), and keeps the largest
 // value per pixel with an atomic max on order-preserving bits: the result does not depend on the
-// order in which triangles run, so it equals the CPU's map.
+// order in which triangles run, so it equals the CPU's map. With TRIANGLE_IDS defined, a second
+// pass over the finished map writes each pixel's triangle: of the triangles whose value there
+// equals the map's, the lowest index, as the CPU's strict comparison in index order keeps.
 layout(local_size_x = 64) in;
 
 #include "common.glsl"
@@ -10,6 +12,9 @@ layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Screen { vec4 screen[]; };  // x, y, value, valid (1 or 0)
 layout(std430, binding = 1) readonly buffer Triangles { uint triangles[]; };  // 3 vertex indices each
 layout(std430, binding = 2) buffer Depth { uint depth[]; };  // ordered bits of the value; 0: empty
+#ifdef TRIANGLE_IDS
+layout(std430, binding = 3) buffer Ids { uint ids[]; };  // per pixel; 0xFFFFFFFF: none
+#endif
 
 uniform uint uTriangles;
 uniform int uWidth;
@@ -61,7 +66,12 @@ void main() {
             precise float e0 = 1.0 - e1 - e2;
             if (e0 < eps || e1 < eps || e2 < eps) continue;
             precise float w = e0 * a.z + e1 * b.z + e2 * c.z;
-            atomicMax(depth[uint(y) * uint(uWidth) + uint(x)], orderedBits(w));
+            const uint index = uint(y) * uint(uWidth) + uint(x);
+#ifdef TRIANGLE_IDS
+            if (depth[index] == orderedBits(w)) atomicMin(ids[index], ti);
+#else
+            atomicMax(depth[index], orderedBits(w));
+#endif
         }
     }
 }

@@ -16,12 +16,14 @@
 #include "cmd_bench_align.h"
 #include "cmd_bench_guide.h"
 #include "cmd_bench_rti.h"
+#include "cmd_bench_scale.h"
 #include "fit/basis_fitter.h"
 #include "fit/fitter.h"
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "model/light.h"
 #include "pipeline/experiments.h"
+#include "render/gpu_relight_renderer.h"
 #include "samples/gpu_moments.h"
 #include "samples/gpu_projection.h"
 #include "samples/moments.h"
@@ -134,17 +136,20 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     std::optional<fit::GpuFitter> gpuFitter;
     std::optional<samples::GpuMoments> gpuMoments;
     std::optional<samples::GpuProjector> gpuProjector;
+    std::optional<render::GpuRelightRenderer> gpuRenderer;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
         auto m = samples::GpuMoments::create(*device->context);
         auto p = samples::GpuProjector::create(*device->context);
-        if (f && m && p) {
+        auto r = render::GpuRelightRenderer::create(*device->context);
+        if (f && m && p && r) {
             gpuFitter.emplace(std::move(*f));
             gpuMoments.emplace(std::move(*m));
             gpuProjector.emplace(std::move(*p));
+            gpuRenderer.emplace(std::move(*r));
         } else {
             std::cerr << "relume: warning: the GPU is not benchmarked: "
-                      << (!f ? f.error() : !m ? m.error() : p.error()).message << std::endl;
+                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : r.error()).message << std::endl;
         }
     }
     const std::string fitName = "fit_from_moments/" + sizes;
@@ -246,7 +251,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      const std::vector<const std::vector<bool>*> sees(folded->photos().size(), &seen);
                                      auto m = samples::Moments::build(model, w->mesh, *folded, threads);
                                      for (auto _ : st) {
-                                         const auto pr = samples::propagateSamples(w->mesh, rings, *folded, sees, {},
+                                         const auto pr = samples::propagateSamples(w->mesh, rings, *folded, sees, {}, 0.05f,
                                                                                    Job({}, nullptr, threads));
                                          m.addBorrowed(w->mesh, *folded, pr, +1.0, threads);
                                          fit::fitVertices(m, {}, Job({}, nullptr, threads), *fitted);
@@ -279,6 +284,27 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                          }
                                      })
             ->Unit(benchmark::kMillisecond)->Iterations(3);
+    // Relighting the fitted model from the workload's camera (its photo size), shadow map included.
+    const std::string renderName = "render_relit/" + sizes + "/" + std::to_string(pw * ph / 1000000) + "MP";
+    benchmark::RegisterBenchmark((renderName + "/cpu").c_str(),
+                                 [&, fitted](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         auto r = render::renderRelit(w->mesh, *fitted, w->camera, w->light, {},
+                                                                      Job({}, nullptr, threads));
+                                         benchmark::DoNotOptimize(r.rgba.data);
+                                     }
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(2);
+    if (gpuRenderer)
+        benchmark::RegisterBenchmark((renderName + "/gpu").c_str(),
+                                     [&, fitted](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             auto r = gpuRenderer->render(w->mesh, *fitted, w->camera, w->light);
+                                             if (!r) st.SkipWithError(r.error().message.c_str());
+                                             else benchmark::DoNotOptimize(r->rgba.data);
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(2);
     // Chrome sphere: the outline on a whole photo, then highlight + direction per photo.
     const model::Camera sphereCamera =
         synth::lookAtCamera({0, 0, 0}, {0, 0, 1}, {0, 1, 0}, pw, ph, 40);
@@ -337,7 +363,10 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double fitCpu = seconds(fitName, false), fitGpu = seconds(fitName, true);
         const double refitCpu = seconds(refitName, false), refitGpu = seconds(refitName, true);
         const double projectCpu = seconds(projectName, false), projectGpu = seconds(projectName, true);
+        const double renderCpu = seconds(renderName, false), renderGpu = seconds(renderName, true);
         gpu = {{"device", device->description},
+               {"render_cpu_seconds", renderCpu}, {"render_gpu_seconds", renderGpu},
+               {"render_speedup", renderGpu > 0 ? renderCpu / renderGpu : 0.0},
                {"project_cpu_seconds", projectCpu}, {"project_gpu_seconds", projectGpu},
                {"project_speedup", projectGpu > 0 ? projectCpu / projectGpu : 0.0},
                {"fit_cpu_seconds", fitCpu}, {"fit_gpu_seconds", fitGpu},
@@ -351,7 +380,9 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << "  full refit (moments + fit): CPU " << refitCpu * 1e3 << " ms, GPU " << refitGpu * 1e3
                       << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n"
                       << "  project a photo: CPU " << projectCpu * 1e3 << " ms, GPU " << projectGpu * 1e3 << " ms, GPU "
-                      << projectCpu / projectGpu << "× the CPU's speed\n";
+                      << projectCpu / projectGpu << "× the CPU's speed\n"
+                      << "  relight a frame: CPU " << renderCpu * 1e3 << " ms, GPU " << renderGpu * 1e3 << " ms, GPU "
+                      << renderCpu / renderGpu << "× the CPU's speed\n";
     } else if (!a.json) {
         std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
                   << "); `relume bench --only speed --device gpu` measures one\n";
@@ -477,6 +508,19 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!r) return std::unexpected(r.error());
         result[a.only] = *r;
     }
+    if (a.only == "scale") {  // the GPU out of core: minutes and many GB, only when asked for
+        if (!a.json) std::cout << "== the GPU engine out of core (full refit by vertex chunks) ==\n";
+        auto device = openDevice(g);
+        if (!device) return std::unexpected(device.error());
+        if (!device->context)
+            return fail("bench --only scale measures the GPU engine and needs a GPU (" +
+                        (device->notice.empty() ? std::string("none was asked for") : device->notice) +
+                        "); run it with --device gpu");
+        ScaleBenchArgs args{a.quick, a.json, g.gpuMemoryBudgetMiB << 20};
+        auto scale = runScaleBench(args, *device->context, makeJob(g));
+        if (!scale) return std::unexpected(scale.error());
+        result["scale"] = *scale;
+    }
     if (a.only == "rti") {  // minutes of work: only when asked for
         if (!a.json) std::cout << "== reflectance models on the real RTI sets (RTI protocol) ==\n";
         RtiBenchArgs args{a.quick, a.json, a.items, work, sharedDataFolder()};
@@ -497,8 +541,9 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--only", args->only, "run only one part: accuracy, speed, align, guide (the mini-dome\n"
                                         "experiment: minutes; CSV and PNG into --work, else the current folder),\n"
                                         "propagation (fits without and with sample propagation: minutes), or rti\n"
-                                        "(every model on the real RTI sets, RTI protocol: minutes)")
-        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti"}));
+                                        "(every model on the real RTI sets, RTI protocol: minutes), or scale (the GPU\n"
+                                        "engine out of core: 10M vertices × 200 photos on the GPU and the CPU, ~16 GB)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti", "scale"}));
     c->add_option("--items", args->items, "rti: RealRTI sets to run (default all eight; item3 with --quick)")
         ->delimiter(',');
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")

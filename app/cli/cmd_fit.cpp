@@ -174,7 +174,7 @@ Status runRender(const RenderArgs& a, const GlobalOptions& g) {
     ro.ambient = a.ambient >= 0 ? a.ambient : s->project().settings.ambient;
     ro.shadows = !a.noShadows;
     ro.shadowMapSize = s->project().settings.depthMapSize;
-    const auto r = render::renderRelit(s->mesh(), *fit, camera, model::lpToWorld(*dir, camera), ro, job);
+    const auto r = s->renderRelit(*fit, camera, model::lpToWorld(*dir, camera), ro, job);
     if (auto st = io::writeSrgbPng(a.out, r.rgba); !st) return st;
     std::vector<cv::Mat> channels;
     cv::split(r.rgba, channels);

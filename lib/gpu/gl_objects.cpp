@@ -67,6 +67,10 @@ Expected<Buffer> Buffer::create(std::size_t bytes, const void* data) {
     return b;
 }
 
+Expected<Buffer> uploadBuffer(const void* data, std::size_t bytes) {
+    return Buffer::create(std::max<std::size_t>(bytes, 4), bytes ? data : nullptr);
+}
+
 Buffer::~Buffer() {
     if (m_id) glDeleteBuffers(1, &m_id);
 }

@@ -43,6 +43,9 @@ private:
     std::size_t m_size = 0;
 };
 
+// A buffer holding `bytes` of data (at least 4 bytes, so that an empty array still binds).
+Expected<Buffer> uploadBuffer(const void* data, std::size_t bytes);
+
 // A linked compute program.
 class ComputeProgram {
 public:

@@ -41,7 +41,7 @@ Status renderShowcase(const Session& session, const fit::FitResult& fit, const f
     const Eigen::Vector3d lights[3] = {{-0.6, 0.5, 0.62}, {0.0, 0.0, 1.0}, {0.7, -0.2, 0.68}};
     const char* names[3] = {"relit_left.png", "relit_front.png", "relit_right.png"};
     for (int i = 0; i < 3; ++i) {
-        const auto r = render::renderRelit(session.mesh(), fit, camera,
+        const auto r = session.renderRelit(fit, camera,
                                            model::lpToWorld(lights[i].normalized(), camera), ro, job);
         const fs::path path = folder / names[i];
         if (auto st = io::writeSrgbPng(path, r.rgba); !st) return st;

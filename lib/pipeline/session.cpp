@@ -481,6 +481,17 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     return fitMoments({}, job);
 }
 
+render::RenderResult Session::renderRelit(const fit::FitResult& fit, const model::Camera& camera,
+                                         const Eigen::Vector3d& light, const render::RenderOptions& options,
+                                         const Job& job) const {
+    if (m_gpuRenderer) {
+        auto r = m_gpuRenderer->render(m_mesh, fit, camera, light, options, job);
+        if (r) return std::move(*r);
+        log::warning("rendered on the CPU (" + r.error().message + ")");
+    }
+    return render::renderRelit(m_mesh, fit, camera, light, options, job);
+}
+
 Status Session::setPropagation(const model::PropagationSettings& settings) {
     if (!(settings.minCoverage >= 0 && settings.minCoverage <= 1))
         return fail("the propagation's coverage threshold must lie in 0..1");
@@ -519,7 +530,12 @@ void Session::lendSamples(const Job& job) {
         const model::Photo* p = m_project.findPhoto(photo.photoId());
         sees.push_back(&seenBy(p->view, job.threads()));
     }
-    m_propagation = samples::propagateSamples(m_mesh, m_rings, m_store, sees, m_project.settings.propagation, job);
+    const samples::ProjectionOptions projection;  // the projection's N·L threshold
+    const float minCosLight = model::modelInfo(m_project.settings.model).fitsShadows
+                                  ? -2.0f
+                                  : static_cast<float>(projection.minCosLight);
+    m_propagation =
+        samples::propagateSamples(m_mesh, m_rings, m_store, sees, m_project.settings.propagation, minCosLight, job);
     if (usesMoments()) m_moments.addBorrowed(m_mesh, m_store, m_propagation, +1.0, job.threads());
     else m_equations.addBorrowed(m_mesh, m_store, m_propagation, +1.0, job.threads());
     m_borrowedIn = true;
@@ -538,6 +554,9 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!moments) return std::unexpected(moments.error());
     auto projector = samples::GpuProjector::create(context);
     if (!projector) return std::unexpected(projector.error());
+    auto renderer = render::GpuRelightRenderer::create(context);
+    if (!renderer) return std::unexpected(renderer.error());
+    m_gpuRenderer.emplace(std::move(*renderer));
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
     m_gpuProjector.emplace(std::move(*projector));

@@ -26,6 +26,7 @@
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
 #include "samples/gpu_moments.h"
+#include "render/gpu_relight_renderer.h"
 #include "samples/gpu_projection.h"
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
@@ -218,6 +219,10 @@ public:
     // current on the calling thread). Without it: the CPU. A photo the GPU cannot take (beyond
     // its storage-block limit) is projected on the CPU, with a notice.
     Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
+    // The fitted model relit from a camera (render/relight_renderer.h), on the GPU when one is in
+    // use (falling back to the CPU, with a notice, if the GPU render fails).
+    render::RenderResult renderRelit(const fit::FitResult& fit, const model::Camera& camera, const Eigen::Vector3d& light,
+                                     const render::RenderOptions& options, const Job& job = Job::quiet()) const;
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
 
@@ -276,6 +281,7 @@ private:
     std::optional<fit::GpuFitter> m_gpuFitter;
     std::optional<samples::GpuMoments> m_gpuMoments;
     std::optional<samples::GpuProjector> m_gpuProjector;
+    mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident
     fit::GpuFitOptions m_gpuOptions;
     // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);

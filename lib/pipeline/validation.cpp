@@ -65,12 +65,12 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
         const auto& camera = project.views[p.view].camera;
         if (photo->rgb.cols != camera.width || photo->rgb.rows != camera.height)
             return fail(session.photoPath(p).string() + ": size differs from its view's camera");
-        auto rendered = render::renderRelit(session.mesh(), fit, camera, *p.light, ro, job);
+        auto rendered = session.renderRelit(fit, camera, *p.light, ro, job);
         cv::Mat mask = rendered.modelled.clone();
         if (options.alsoModelledBy) {
             render::RenderOptions quick = ro;
             quick.shadows = false;  // only the coverage of the other fit matters
-            mask &= render::renderRelit(session.mesh(), *options.alsoModelledBy, camera, *p.light, quick, job).modelled;
+            mask &= session.renderRelit(*options.alsoModelledBy, camera, *p.light, quick, job).modelled;
         }
         if (options.allPixels) {
             mask = gridMask(camera.height, camera.width, std::max(1, options.pixelStep));

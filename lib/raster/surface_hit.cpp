@@ -7,6 +7,21 @@
 
 namespace relume::raster {
 
+std::vector<Eigen::Vector2f> undistortedPixels(const model::Camera& camera) {
+    std::vector<Eigen::Vector2f> out;
+    if (!camera.hasDistortion()) return out;
+    std::vector<cv::Point2f> pixels;
+    pixels.reserve(static_cast<std::size_t>(camera.width) * camera.height);
+    for (int y = 0; y < camera.height; ++y)
+        for (int x = 0; x < camera.width; ++x) pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
+    const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+    std::vector<cv::Point2f> undistorted;
+    cv::undistortPoints(pixels, undistorted, K, std::vector<double>(camera.dist.begin(), camera.dist.end()), cv::noArray(), K);
+    out.reserve(undistorted.size());
+    for (const auto& p : undistorted) out.emplace_back(p.x, p.y);
+    return out;
+}
+
 SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack)
     : m_mesh(mesh), m_camera(camera) {
     m_Rt = camera.R.transpose().cast<float>();
@@ -15,18 +30,7 @@ SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camer
     pinhole.dist = {0, 0, 0, 0, 0};
     m_ids = rasterize(projectPinhole(mesh, pinhole), mesh.triangles, camera.width, camera.height,
                       {true, threads, edgeSlack});
-    if (camera.hasDistortion()) {
-        std::vector<cv::Point2f> pixels;
-        pixels.reserve(static_cast<std::size_t>(camera.width) * camera.height);
-        for (int y = 0; y < camera.height; ++y)
-            for (int x = 0; x < camera.width; ++x) pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
-        const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-        std::vector<cv::Point2f> undistorted;
-        cv::undistortPoints(pixels, undistorted, K, std::vector<double>(camera.dist.begin(), camera.dist.end()),
-                            cv::noArray(), K);
-        m_undistorted.reserve(undistorted.size());
-        for (const auto& p : undistorted) m_undistorted.emplace_back(p.x, p.y);
-    }
+    m_undistorted = undistortedPixels(camera);
 }
 
 std::optional<SurfaceHit> SurfaceCaster::hit(int x, int y) const {

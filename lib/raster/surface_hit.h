@@ -20,6 +20,10 @@ struct SurfaceHit {
     Eigen::Vector3f point;  // world
 };
 
+// Where each pixel of the camera's (distorted) image lies in its undistorted pinhole image, row
+// by row; empty when the camera has no distortion.
+std::vector<Eigen::Vector2f> undistortedPixels(const model::Camera& camera);
+
 class SurfaceCaster {
 public:
     // edgeSlack: RasterOptions::edgeSlack (renders of fitted models take kSamplingSlack).

@@ -18,10 +18,6 @@ std::size_t bytesPerVertex(std::size_t photos) {
     return 6 * sizeof(float) + sizeof(VertexMoments) + sizeof(std::uint32_t) + photos * (6 + 1) ;
 }
 
-Expected<gpu::Buffer> upload(const void* data, std::size_t bytes) {
-    return gpu::Buffer::create(std::max<std::size_t>(bytes, 4), bytes ? data : nullptr);
-}
-
 }  // namespace
 
 Expected<GpuMoments> GpuMoments::create(gpu::Context& context) {
@@ -57,7 +53,7 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
     m_lastChunk = chunk;
     m_lastChunks = 0;
 
-    auto centerBuffer = upload(centers.data(), centers.size() * sizeof(float));
+    auto centerBuffer = gpu::uploadBuffer(centers.data(), centers.size() * sizeof(float));
     if (!centerBuffer) return std::unexpected(centerBuffer.error());
     m_program.set("uPhotoCount", static_cast<std::uint32_t>(order.size()));
     m_program.set("uCosine", model == model::ReflectanceModel::CosCubic ? 1 : 0);
@@ -66,7 +62,7 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
     std::vector<std::uint64_t> bits;
     std::vector<std::uint32_t> ranks;
     std::vector<std::uint16_t> rgb;
-    for (std::size_t begin = 0; begin < n; begin += chunk) {
+    for (std::size_t begin = 0; begin < n;) {
         job.checkCancelled();
         job.report(static_cast<double>(begin) / n, "accumulating moments on the GPU");
         const std::size_t count = std::min(chunk, n - begin);
@@ -91,18 +87,27 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
             rgb.insert(rgb.end(), samples + 3 * first, samples + 3 * last);
         }
         if (rgb.size() % 2) rgb.push_back(0);
-        auto positions = upload(mesh.positions.data() + begin, count * sizeof(model::Vec3f));
-        auto normals = upload(mesh.normals.data() + begin, count * sizeof(model::Vec3f));
-        auto table = upload(photoTable.data(), photoTable.size() * sizeof(GpuPhoto));
-        auto bitBuffer = upload(bits.data(), bits.size() * sizeof(std::uint64_t));
-        auto rankBuffer = upload(ranks.data(), ranks.size() * sizeof(std::uint32_t));
-        auto rgbBuffer = upload(rgb.data(), rgb.size() * sizeof(std::uint16_t));
+        auto positions = gpu::uploadBuffer(mesh.positions.data() + begin, count * sizeof(model::Vec3f));
+        auto normals = gpu::uploadBuffer(mesh.normals.data() + begin, count * sizeof(model::Vec3f));
+        auto table = gpu::uploadBuffer(photoTable.data(), photoTable.size() * sizeof(GpuPhoto));
+        auto bitBuffer = gpu::uploadBuffer(bits.data(), bits.size() * sizeof(std::uint64_t));
+        auto rankBuffer = gpu::uploadBuffer(ranks.data(), ranks.size() * sizeof(std::uint32_t));
+        auto rgbBuffer = gpu::uploadBuffer(rgb.data(), rgb.size() * sizeof(std::uint16_t));
         auto moments = gpu::Buffer::create(count * sizeof(VertexMoments));
         auto counts = gpu::Buffer::create(count * sizeof(std::uint32_t));
+        bool allocated = true;
+        std::string why;
         for (auto* b : {&positions, &normals, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &moments, &counts})
-            if (!*b)
-                return fail("the GPU moments cannot allocate their buffers (" + b->error().message +
+            if (!*b) allocated = false, why = b->error().message;
+        if (!allocated) {
+            // The driver ran out of memory: the same vertices again in chunks half as large.
+            if (chunk <= 64)
+                return fail("the GPU moments cannot allocate their buffers even for 64 vertices (" + why +
                             "); lower --gpu-memory-budget or use --device cpu");
+            chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
+            m_lastChunk = chunk;
+            continue;
+        }
         positions->bindStorage(0);
         normals->bindStorage(1);
         table->bindStorage(2);
@@ -117,6 +122,7 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
         if (auto st = moments->download(0, count * sizeof(VertexMoments), out.data() + begin); !st) return st;
         if (auto st = counts->download(0, count * sizeof(std::uint32_t), out.countData() + begin); !st) return st;
         ++m_lastChunks;
+        begin += count;
     }
     job.report(1.0, "accumulating moments on the GPU");
     return {};

@@ -9,17 +9,6 @@ namespace relume::samples {
 
 namespace {
 
-Expected<gpu::Buffer> upload(const void* data, std::size_t bytes) {
-    return gpu::Buffer::create(std::max<std::size_t>(bytes, 4), bytes ? data : nullptr);
-}
-
-std::vector<float> asVec4(const std::vector<model::Vec3f>& v) {
-    std::vector<float> out(v.size() * 4, 0.0f);
-    for (std::size_t i = 0; i < v.size(); ++i)
-        for (int k = 0; k < 3; ++k) out[4 * i + k] = v[i][k];
-    return out;
-}
-
 Status allocationFailed(const Error& e) {
     return fail("the GPU projection cannot allocate its buffers (" + e.message +
                 "); use --device cpu");
@@ -29,56 +18,11 @@ Status allocationFailed(const Error& e) {
 
 Expected<GpuProjector> GpuProjector::create(gpu::Context& context) {
     if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
-    auto rasterize = gpu::loadComputeProgram("rasterize_depth.comp");
-    if (!rasterize) return std::unexpected(rasterize.error());
+    auto rasterizer = raster::GpuRasterizer::create(context);
+    if (!rasterizer) return std::unexpected(rasterizer.error());
     auto project = gpu::loadComputeProgram("project_photo.comp");
     if (!project) return std::unexpected(project.error());
-    return GpuProjector(context, std::move(*rasterize), std::move(*project));
-}
-
-Status GpuProjector::uploadMesh(const model::Mesh& mesh) {
-    if (m_mesh == &mesh && m_positionsData == mesh.positions.data() && m_vertices == mesh.vertexCount() &&
-        m_triangles == mesh.triangles.size())
-        return {};
-    m_mesh = nullptr;
-    const auto positions = asVec4(mesh.positions), normals = asVec4(mesh.normals);
-    auto p = upload(positions.data(), positions.size() * sizeof(float));
-    auto n = upload(normals.data(), normals.size() * sizeof(float));
-    auto t = upload(mesh.triangles.data(), mesh.triangles.size() * sizeof(model::Triangle));
-    for (auto* b : {&p, &n, &t})
-        if (!*b) return allocationFailed(b->error());
-    m_positions = std::move(*p);
-    m_normals = std::move(*n);
-    m_triangleBuffer = std::move(*t);
-    m_mesh = &mesh;
-    m_positionsData = mesh.positions.data();
-    m_vertices = mesh.vertexCount();
-    m_triangles = mesh.triangles.size();
-    return {};
-}
-
-Status GpuProjector::rasterize(const std::vector<raster::ScreenVertex>& vertices, int width, int height, float slack,
-                               gpu::Buffer& depth) {
-    std::vector<float> screen(vertices.size() * 4);
-    for (std::size_t i = 0; i < vertices.size(); ++i) {
-        const auto& v = vertices[i];
-        screen[4 * i] = v.x, screen[4 * i + 1] = v.y, screen[4 * i + 2] = v.w, screen[4 * i + 3] = v.valid ? 1.0f : 0.0f;
-    }
-    auto screenBuffer = upload(screen.data(), screen.size() * sizeof(float));
-    const std::vector<std::uint32_t> empty(static_cast<std::size_t>(width) * height, 0u);
-    auto map = upload(empty.data(), empty.size() * sizeof(std::uint32_t));
-    if (!screenBuffer) return allocationFailed(screenBuffer.error());
-    if (!map) return allocationFailed(map.error());
-    screenBuffer->bindStorage(0);
-    m_triangleBuffer.bindStorage(1);
-    map->bindStorage(2);
-    m_rasterize.set("uTriangles", static_cast<std::uint32_t>(m_triangles));
-    m_rasterize.set("uWidth", width);
-    m_rasterize.set("uHeight", height);
-    m_rasterize.set("uSlack", slack);
-    m_rasterize.dispatch(m_triangles);
-    depth = std::move(*map);
-    return {};
+    return GpuProjector(context, std::move(*rasterizer), std::move(*project));
 }
 
 Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const model::Camera& camera,
@@ -96,28 +40,30 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
         return fail("the photo (" + std::to_string(photoBytes >> 20) + " MiB as float RGB) exceeds this GPU's storage "
                     "block limit of " + std::to_string(info.maxStorageBlockBytes >> 20) + " MiB; project it on the CPU");
     if (auto st = m_context->makeCurrent(); !st) return std::unexpected(st.error());
-    if (auto st = uploadMesh(mesh); !st) return std::unexpected(st.error());
+    if (auto st = m_mesh.upload(mesh); !st) return std::unexpected(allocationFailed(st.error()).error());
     const Eigen::Vector3f l = light.cast<float>().normalized();
     const std::size_t n = mesh.vertexCount();
     const float constantBias = options.depthTest.constantBias * model::bounds(mesh).diagonal();
 
     job.report(0.0, "depth map on the GPU");
     const model::Camera mapCamera = raster::CameraDepthMap::mapCameraFor(camera, options.depthMapSize);
-    gpu::Buffer cameraDepth(gpu::NoCreate), shadowDepth(gpu::NoCreate);
-    if (auto st = rasterize(raster::projectPinhole(mesh, mapCamera), mapCamera.width, mapCamera.height,
-                            raster::kSamplingSlack, cameraDepth); !st)
-        return std::unexpected(st.error());
+    auto cameraDepth = m_rasterizer.rasterize(raster::projectPinhole(mesh, mapCamera), m_mesh,
+                                              mapCamera.width, mapCamera.height, raster::kSamplingSlack, false);
+    if (!cameraDepth) return std::unexpected(allocationFailed(cameraDepth.error()).error());
     job.checkCancelled();
     job.report(0.3, "shadow map on the GPU");
     const int shadowSize = options.depthMapSize;
     const raster::ShadowFrame frame = raster::ShadowMap::frameFor(mesh, l, shadowSize);
+    gpu::Buffer shadowDepth(gpu::NoCreate);
     if (options.keepShadowed) {
-        auto none = upload(nullptr, 4);
+        auto none = gpu::uploadBuffer(nullptr, 4);
         if (!none) return std::unexpected(allocationFailed(none.error()).error());
         shadowDepth = std::move(*none);
-    } else if (auto st = rasterize(raster::ShadowMap::screenVertices(mesh, frame), shadowSize, shadowSize,
-                                   raster::RasterOptions{}.edgeSlack, shadowDepth); !st) {
-        return std::unexpected(st.error());
+    } else {
+        auto shadow = m_rasterizer.rasterize(raster::ShadowMap::screenVertices(mesh, frame), m_mesh,
+                                             shadowSize, shadowSize, raster::RasterOptions{}.edgeSlack, false);
+        if (!shadow) return std::unexpected(allocationFailed(shadow.error()).error());
+        shadowDepth = std::move(shadow->depth);
     }
     job.checkCancelled();
     job.report(0.6, "sampling on the GPU");
@@ -146,17 +92,16 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
         maskBytes.assign(m.data, m.data + m.total());
         maskBytes.resize((maskBytes.size() + 3) / 4 * 4, 0);
     }
-    auto photoBuffer = upload(photo.ptr<float>(), photoBytes);
-    auto maskBuffer = upload(maskBytes.data(), maskBytes.size());
-    auto pfBuffer = upload(pf.data(), pf.size() * sizeof(float));
-    auto pdBuffer = upload(pd.data(), pd.size() * sizeof(double));
-    auto piBuffer = upload(pi.data(), pi.size() * sizeof(std::int32_t));
+    auto photoBuffer = gpu::uploadBuffer(photo.ptr<float>(), photoBytes);
+    auto maskBuffer = gpu::uploadBuffer(maskBytes.data(), maskBytes.size());
+    auto pfBuffer = gpu::uploadBuffer(pf.data(), pf.size() * sizeof(float));
+    auto pdBuffer = gpu::uploadBuffer(pd.data(), pd.size() * sizeof(double));
+    auto piBuffer = gpu::uploadBuffer(pi.data(), pi.size() * sizeof(std::int32_t));
     auto result = gpu::Buffer::create(std::max<std::size_t>(n, 1) * 4 * sizeof(float));
     for (auto* b : {&photoBuffer, &maskBuffer, &pfBuffer, &pdBuffer, &piBuffer, &result})
         if (!*b) return std::unexpected(allocationFailed(b->error()).error());
-    m_positions.bindStorage(0);
-    m_normals.bindStorage(1);
-    cameraDepth.bindStorage(2);
+    m_mesh.vertices().bindStorage(0);
+    cameraDepth->depth.bindStorage(2);
     shadowDepth.bindStorage(3);
     photoBuffer->bindStorage(4);
     maskBuffer->bindStorage(5);

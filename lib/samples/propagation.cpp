@@ -34,8 +34,9 @@ struct Loans {
 class Propagator {
 public:
     Propagator(const model::Mesh& mesh, const model::VertexRings& rings, const SampleStore& store,
-               const std::vector<const std::vector<bool>*>& sees, const PropagationOptions& options, int threads)
-        : m_mesh(mesh), m_rings(rings), m_store(store), m_sees(sees),
+               const std::vector<const std::vector<bool>*>& sees, const PropagationOptions& options,
+               float minCosLight, int threads)
+        : m_mesh(mesh), m_rings(rings), m_store(store), m_sees(sees), m_minCosLight(minCosLight),
           m_minCos(static_cast<float>(std::cos(options.maxNormalAngleDeg * 3.14159265358979323846 / 180.0))),
           m_minCoverage(options.minCoverage), m_threads(threads) {
         const std::size_t n = mesh.vertexCount();
@@ -47,7 +48,7 @@ public:
             for (std::size_t p = 0; p < store.photos().size(); ++p) {
                 const auto& photo = store.photos()[p];
                 for (std::size_t v = begin; v < end; ++v) {
-                    m_viewSet[v] += (*sees[p])[v];
+                    m_viewSet[v] += reachable(p, v);
                     m_samples[v] += photo.has(static_cast<std::uint32_t>(v));
                 }
             }
@@ -86,7 +87,7 @@ private:
             const double mean = meanAngle(vu);
             const bool anySample = m_samples[v] > 0;
             for (std::size_t p = 0; p < m_loans.photos; ++p) {
-                if (!(*m_sees[p])[v] || hasSample(p, vu)) continue;
+                if (!reachable(p, v) || hasSample(p, vu)) continue;
                 std::uint32_t best = kNone;
                 double bestScore = -std::numeric_limits<double>::infinity();
                 for (const std::uint32_t* u = m_rings.begin(v); u != m_rings.end(v); ++u) {
@@ -120,6 +121,11 @@ public:
     }
 
 private:
+    // Photo p could give vertex v a sample: its view sees v, and its light is in front of v's
+    // surface (unless shadowed samples are kept).
+    bool reachable(std::size_t p, std::size_t v) const {
+        return (*m_sees[p])[v] && m_mesh.normals[v].dot(m_store.photos()[p].light()) > m_minCosLight;
+    }
     bool wants(std::size_t v) const {
         return m_viewSet[v] > 0 && static_cast<double>(m_samples[v]) < m_minCoverage * m_viewSet[v];
     }
@@ -148,6 +154,7 @@ private:
     const model::VertexRings& m_rings;
     const SampleStore& m_store;
     const std::vector<const std::vector<bool>*>& m_sees;
+    const float m_minCosLight;
     const float m_minCos;
     const double m_minCoverage;
     const int m_threads;
@@ -159,8 +166,8 @@ private:
 
 Propagation propagateSamples(const model::Mesh& mesh, const model::VertexRings& rings, const SampleStore& store,
                              const std::vector<const std::vector<bool>*>& sees, const PropagationOptions& options,
-                             const Job& job) {
-    Propagator propagator(mesh, rings, store, sees, options, job.threads());
+                             float minCosLight, const Job& job) {
+    Propagator propagator(mesh, rings, store, sees, options, minCosLight, job.threads());
     int iterations = 0;
     bool converged = false;
     for (int k = 0; k < options.maxIterations; ++k) {

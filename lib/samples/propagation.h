@@ -3,9 +3,11 @@
 // that few photos reach (inside folds, under overhangs) borrow the samples of similar 1-ring
 // neighbours, on the paper's assumption that the material is locally coherent.
 //
-// The coverage ratio of a vertex is its samples (measured and borrowed) over the photos that see
-// it (its view set: photos whose view's camera it faces and is not hidden from). A vertex below
-// `minCoverage` receives, for every photo of its view set that has no sample for it, the sample of
+// The coverage ratio of a vertex is its samples (measured and borrowed) over the photos of its
+// view set: photos whose view's camera it faces and is not hidden from, and whose light lies in
+// front of its surface (N·L above the projection's minCosLight; every light when the model keeps
+// shadowed samples). A vertex below `minCoverage` receives, for every photo of its view set that
+// has no sample for it, the sample of
 // one 1-ring neighbour with a normal within `maxNormalAngleDeg` that has a sample from the photo:
 // the one whose sample angle θ = acos(R·E) lies farthest from the mean of the vertex's sample
 // angles (adding one value raises the standard deviation by more the farther it lies from the
@@ -14,6 +16,10 @@
 // left, until no vertex changes or `maxIterations` passes ran: borrowed samples travel further.
 //
 // Choices METHOD.md leaves open, made here:
+// - Lights behind a vertex's surface are not in its view set: they can never give it a sample
+//   (attached shadow), and counting them would make every vertex that faces away from half the
+//   lights a receiver, borrowing its neighbours' lit samples for lights it never sees; what is
+//   left are the photos lost to cast shadows, occlusion and clipping, the folds the paper means.
 // - A borrowed sample is the origin's measurement as it was taken: the origin vertex's basis input
 //   (its x = R·E, its light in its frame) and its colour; it never changes the sample store.
 // - Over several passes a sample keeps its origin, and a vertex accepts it only when the origin's
@@ -60,9 +66,10 @@ void forEachBorrowed(const Propagation& propagation, std::size_t begin, std::siz
 }
 
 // sees[p], one per photo of the store: which vertices the photo's view sees (photos of one view
-// share the vector). Cancellable between passes.
+// share the vector); minCosLight: the projection's (samples/projection.h), or −2 when the model
+// keeps shadowed samples. Cancellable between passes.
 Propagation propagateSamples(const model::Mesh& mesh, const model::VertexRings& rings,
                              const SampleStore& store, const std::vector<const std::vector<bool>*>& sees,
-                             const PropagationOptions& options, const Job& job = Job::quiet());
+                             const PropagationOptions& options, float minCosLight, const Job& job = Job::quiet());
 
 }  // namespace relume::samples

@@ -99,3 +99,22 @@ TEST(CliDevice, WithoutAnyGlContextAutoFallsBackAndGpuIsRefused) {
     EXPECT_NE(refused.err.find("relume: error: --device gpu: no OpenGL 4.3 context"), std::string::npos) << refused.err;
     EXPECT_EQ(test::snapshot(p.project), before);
 }
+
+// The out-of-core bench (`bench --only scale`) in its quick size: with a small memory budget the
+// GPU refit runs in several vertex chunks and still equals the CPU's; without a GPU it is refused.
+TEST(CliDevice, ScaleBenchChunksTheGpuRefitAndAgreesWithTheCpu) {
+    auto r = relumeJson({"bench", "--only", "scale", "--quick", "--device", "gpu", "--gpu-memory-budget", "64", "--json"});
+    const auto& s = r["scale"];
+    ASSERT_TRUE(s.is_object()) << r.dump();
+    EXPECT_EQ(s["vertices"], 1000000);
+    EXPECT_EQ(s["photos"], 40);
+    EXPECT_EQ(s["samples"], 40000000);
+    EXPECT_GE(s["moment_chunks"].get<int>(), 4) << "64 MiB cannot hold 1M vertices × 40 photos at once";
+    EXPECT_LT(s["fit_chunk_vertices"].get<int>(), 1000000);
+    EXPECT_EQ(s["state_differs"], 0);
+    EXPECT_LE(s["max_relative_coefficient_difference"].get<double>(), 1e-4);
+    EXPECT_GT(s["compared_vertices"].get<int>(), 1000);
+    const auto refused = runRelume({"bench", "--only", "scale", "--quick", "--device", "cpu"});
+    EXPECT_EQ(refused.exitCode, 1);
+    EXPECT_NE(refused.err.find("needs a GPU"), std::string::npos) << refused.err;
+}

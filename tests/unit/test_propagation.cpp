@@ -58,7 +58,7 @@ struct Fixture {
         : mesh(std::move(m)), rings(model::vertexRings(mesh)), samples(store(mesh, photos, keeps)),
           seen(mesh.vertexCount(), true), sees(static_cast<std::size_t>(photos), &seen) {}
     samples::Propagation run(samples::PropagationOptions o = {}) const {
-        return samples::propagateSamples(mesh, rings, samples, sees, o);
+        return samples::propagateSamples(mesh, rings, samples, sees, o, 0.05f);
     }
 };
 
@@ -207,4 +207,30 @@ TEST(Propagation, BorrowedSamplesCountAndComeOutAgain) {
     }
     const int terms = eq.terms();
     EXPECT_NEAR(eq.row(4)[terms * (terms + 1) / 2], expected, 1e-9);
+}
+
+TEST(Propagation, LightsBehindTheSurfaceAreNotMissing) {
+    // A grid tilted 70° about y: the lights from the −x side lie behind its surface, so no vertex
+    // can have their samples; only photos that could reach a vertex count.
+    model::Mesh m = grid(3);
+    const Eigen::Vector3f tilted(std::sin(1.22f), 0.0f, std::cos(1.22f));
+    for (auto& n : m.normals) n = tilted;
+    auto reaches = [&](int p) { return tilted.dot(lightOf(p)) > 0.05f; };
+    int behind = 0;
+    for (int p = 0; p < 8; ++p) behind += !reaches(p);
+    ASSERT_GE(behind, 3);
+    const Fixture all(m, 8, [&](int p, std::uint32_t) { return reaches(p); });
+    EXPECT_EQ(all.run().samples, 0u);
+    // The centre misses all but one of the photos that reach it: it borrows exactly those.
+    int first = -1, missing = 0;
+    for (int p = 0; p < 8; ++p)
+        if (reaches(p)) {
+            if (first < 0) first = p;
+            else ++missing;
+        }
+    const Fixture centre(m, 8, [&](int p, std::uint32_t v) { return reaches(p) && (v != 4 || p == first); });
+    const auto r = centre.run();
+    EXPECT_EQ(r.samples, static_cast<std::size_t>(missing));
+    for (int p = 0; p < 8; ++p)
+        EXPECT_TRUE(reaches(p) || r.borrowed[static_cast<std::size_t>(p)].empty()) << p;
 }

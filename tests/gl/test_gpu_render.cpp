@@ -1,0 +1,100 @@
+// The GPU relighting renderer against its CPU twin (render::renderRelit): every model and both
+// fit domains fitted from real projections of the bunny, rendered from another camera with lens
+// distortion, shadows on and off, an ambient term: renders within 1/255 in 8-bit sRGB on every
+// pixel (the threshold) and the same modelled pixels.
+#include <gtest/gtest.h>
+
+#include "fit/basis_fitter.h"
+#include "gl/gl_test_context.h"
+#include "io/mesh_io.h"
+#include "model/color.h"
+#include "model/light.h"
+#include "render/gpu_relight_renderer.h"
+#include "samples/normal_equations.h"
+#include "samples/projection.h"
+#include "support/test_support.h"
+#include "synth/acquisition.h"
+#include "synth/materials.h"
+#include "synth/photo_renderer.h"
+#include "synth/shapes.h"
+
+namespace relume {
+namespace {
+
+struct Difference {
+    int worst8 = 0;                 // largest 8-bit sRGB difference over pixels both cover
+    std::size_t alphaDiffers = 0, modelledDiffers = 0, covered = 0;
+};
+
+Difference compare(const render::RenderResult& a, const render::RenderResult& b) {
+    Difference d;
+    for (int y = 0; y < a.rgba.rows; ++y)
+        for (int x = 0; x < a.rgba.cols; ++x) {
+            const auto& p = a.rgba.at<cv::Vec4f>(y, x);
+            const auto& q = b.rgba.at<cv::Vec4f>(y, x);
+            d.alphaDiffers += p[3] != q[3];
+            d.modelledDiffers += a.modelled.at<std::uint8_t>(y, x) != b.modelled.at<std::uint8_t>(y, x);
+            if (p[3] == 0 || q[3] == 0) continue;
+            ++d.covered;
+            for (int c = 0; c < 3; ++c) {
+                const int u = static_cast<int>(std::lround(model::linearToSrgb(p[c]) * 255));
+                const int v = static_cast<int>(std::lround(model::linearToSrgb(q[c]) * 255));
+                d.worst8 = std::max(d.worst8, std::abs(u - v));
+            }
+        }
+    return d;
+}
+
+}  // namespace
+
+TEST(GpuRender, EveryModelRendersAsOnTheCpu) {
+    RELUME_REQUIRE_GL(ctx);
+    auto renderer = render::GpuRelightRenderer::create(ctx);
+    ASSERT_TRUE(renderer) << renderer.error().message;
+    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res4.ply"));
+    ASSERT_TRUE(loaded);
+    const model::Mesh& mesh = loaded->mesh;
+    const auto material = synth::LambertGgxMaterial::procedural(mesh);
+    const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);
+    // Shadow-keeping projections (every model can fit from them) of 24 lights.
+    samples::SampleStore store(mesh.vertexCount());
+    samples::ProjectionOptions o;
+    o.keepShadowed = true;
+    const auto lights = synth::hemisphereLights(24, 20, 80, 0.0, 2);
+    for (int i = 0; i < 24; ++i) {
+        const Eigen::Vector3d l = model::lpToWorld(lights[static_cast<std::size_t>(i)], camera);
+        const cv::Mat photo = synth::renderSyntheticPhoto(mesh, material, camera, l);
+        auto s = samples::projectPhoto(mesh, camera, l, photo, i + 1, o);
+        ASSERT_TRUE(s);
+        store.add(std::move(*s));
+    }
+    // The render: another camera, with distortion, a light the fit never saw.
+    auto view = synth::frameMesh(mesh, Eigen::Vector3d(0.3, 0.2, 1).normalized(), {0, 1, 0}, 200, 150, 30, 0.9);
+    view.dist = {-0.1, 0.02, 0.001, 0.0, 0.0};
+    const Eigen::Vector3d light = Eigen::Vector3d(-0.4, 0.5, 0.77).normalized();
+    for (const auto m : model::allModels())
+        for (const auto domain : {model::FitDomain::Linear, model::FitDomain::Srgb}) {
+            samples::NormalEquations eq;
+            eq.rebuild(m, domain, mesh, store, 2);
+            const auto fit = fit::fitVertices(eq);
+            ASSERT_GT(fit.count(fit::VertexState::Fitted), mesh.vertexCount() / 4) << model::modelName(m);
+            for (const bool shadows : {true, false}) {
+                render::RenderOptions ro;
+                ro.shadows = shadows;
+                ro.ambient = 0.2;
+                ro.shadowMapSize = 512;
+                const auto cpu = render::renderRelit(mesh, fit, view, light, ro);
+                auto gpu = renderer->render(mesh, fit, view, light, ro);
+                ASSERT_TRUE(gpu) << gpu.error().message;
+                const auto d = compare(cpu, *gpu);
+                const std::string what = std::string(model::modelName(m)) + "/" + std::string(model::domainName(domain)) +
+                                         (shadows ? " with shadows" : " without shadows");
+                EXPECT_GT(d.covered, 4000u) << what;
+                EXPECT_EQ(d.alphaDiffers, 0u) << what;
+                EXPECT_LE(d.modelledDiffers, d.covered / 1000) << what;
+                EXPECT_LE(d.worst8, 1) << what;
+            }
+        }
+}
+
+}  // namespace relume
