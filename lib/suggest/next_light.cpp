@@ -7,11 +7,22 @@
 #include "base/parallel.h"
 #include "model/light.h"
 #include "raster/views.h"
+#include "samples/moments.h"
 
 namespace relume::suggest {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+
+// acos to 2e-8 radians (Abramowitz & Stegun 4.4.46), below float precision, at a fraction of
+// std::acos's cost: the suggestion takes one per sample of every visible vertex.
+inline float acosFast(float x) {
+    const float a = std::abs(x);
+    const float p = 1.5707963050f + a * (-0.2145988016f + a * (0.0889789874f + a * (-0.0501743046f +
+                    a * (0.0308918810f + a * (-0.0170881256f + a * (0.0066700901f + a * -0.0012624911f))))));
+    const float r = std::sqrt(1.0f - a) * p;
+    return x >= 0 ? r : static_cast<float>(kPi) - r;
+}
 
 // The visible vertices with their sorted sample angles θ (CSR), their eye vectors and θ_max.
 struct ViewSamples {
@@ -22,12 +33,47 @@ struct ViewSamples {
     std::vector<float> angles;
 };
 
+// The store's photos grouped by camera centre (samples::cameraCenterGroups): a vertex's reflected
+// eye vector V = 2 (N·E) N − E is computed once per centre, and each sample's x = R·E = L·V costs
+// one dot product (the same identity the moments use).
+struct CentreGroups {
+    std::vector<Eigen::Vector3f> centres;
+    std::vector<std::uint32_t> groupOf;  // per photo of the store
+};
+
+// `order` sorted by descending x: insertion sort from the previous order (linear when little
+// changed), a full sort when it moves too much.
+void sortByDescendingX(std::vector<std::uint32_t>& order, const std::vector<float>& x) {
+    std::size_t moves = 0;
+    const std::size_t budget = 8 * order.size();
+    for (std::size_t i = 1; i < order.size(); ++i) {
+        const std::uint32_t item = order[i];
+        std::size_t j = i;
+        while (j > 0 && x[order[j - 1]] < x[item]) {
+            order[j] = order[j - 1];
+            --j;
+            if (++moves > budget) {
+                order[j] = item;
+                std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return x[a] > x[b]; });
+                return;
+            }
+        }
+        order[j] = item;
+    }
+}
+
 // One range of vertices' part of ViewSamples (offsets relative to its own angles).
-void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
-                 const raster::CameraDepthMap& depth, const SuggestOptions& o, std::size_t begin, std::size_t end,
-                 ViewSamples& s) {
+void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, const CentreGroups& groups,
+                 const model::Camera& view, const raster::CameraDepthMap& depth, const SuggestOptions& o,
+                 std::size_t begin, std::size_t end, ViewSamples& s) {
     const Eigen::Vector3f center = view.center().cast<float>();
     std::vector<float> angles;
+    std::vector<Eigen::Vector3f> reflectedEyes(groups.centres.size());
+    // The photos in the order of the previous vertex's x: neighbouring vertices (consecutive in
+    // most meshes) see the lights in nearly the same order, so re-sorting costs little.
+    std::vector<float> x(store.photos().size());
+    std::vector<std::uint32_t> order(store.photos().size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
     for (std::size_t vi = begin; vi < end; ++vi) {
         const auto v = static_cast<std::uint32_t>(vi);
         const Eigen::Vector3f& p = mesh.positions[v];
@@ -39,14 +85,17 @@ void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, con
         if (!pix || pix->x() < 0 || pix->y() < 0 || pix->x() >= view.width || pix->y() >= view.height) continue;
         if (!depth.visible(p, n)) continue;
         const float thetaMax = std::acos(std::min(ne, 1.0f)) + static_cast<float>(o.margin);
-        angles.clear();
-        for (const auto& photo : store.photos()) {
-            if (!photo.has(v)) continue;
-            const Eigen::Vector3f ep = (photo.cameraCenter() - p).normalized();
-            const float x = samples::reflectedDotEye(n, photo.light(), ep);
-            angles.push_back(std::min(std::acos(std::clamp(x, -1.0f, 1.0f)), thetaMax));
+        for (std::size_t g = 0; g < groups.centres.size(); ++g) {
+            const Eigen::Vector3f ep = (groups.centres[g] - p).normalized();
+            reflectedEyes[g] = 2.0f * n.dot(ep) * n - ep;
         }
-        std::sort(angles.begin(), angles.end());
+        const auto& photos = store.photos();
+        for (std::size_t i = 0; i < photos.size(); ++i) x[i] = photos[i].light().dot(reflectedEyes[groups.groupOf[i]]);
+        sortByDescendingX(order, x);
+        // θ = acos(x) falls as x rises, and the clamps keep the order: the angles come out sorted.
+        angles.clear();
+        for (const std::uint32_t i : order)
+            if (photos[i].has(v)) angles.push_back(std::min(acosFast(std::clamp(x[i], -1.0f, 1.0f)), thetaMax));
         s.vertices.push_back(v);
         s.eyes.push_back(e);
         s.thetaMax.push_back(thetaMax);
@@ -59,12 +108,15 @@ void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, con
 ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& store, const model::Camera& view,
                           const SuggestOptions& o, const Job& job) {
     const raster::CameraDepthMap depth(mesh, view, o.depthMapSize, job.threads());
+    CentreGroups groups;
+    groups.centres = samples::cameraCenterGroups(store, groups.groupOf);
     constexpr std::size_t kBlock = 16384;
     const std::size_t n = mesh.vertexCount();
     std::vector<ViewSamples> parts((n + kBlock - 1) / kBlock);
     parallelTasks(static_cast<int>(parts.size()), job.threads(), [&](int b) {
         const auto begin = static_cast<std::size_t>(b) * kBlock;
-        gatherRange(mesh, store, view, depth, o, begin, std::min(n, begin + kBlock), parts[static_cast<std::size_t>(b)]);
+        gatherRange(mesh, store, groups, view, depth, o, begin, std::min(n, begin + kBlock),
+                    parts[static_cast<std::size_t>(b)]);
     });
     ViewSamples s;
     std::size_t vertices = 0, angles = 0;
@@ -127,7 +179,7 @@ ScoredLight score(const model::Mesh& mesh, const ViewSamples& s, const Candidate
             const Eigen::Vector3f& n = mesh.normals[v];
             if (!(n.dot(l) > o.minCosLight) || !shadow.unoccluded(mesh.positions[v], n)) continue;
             const float x = samples::reflectedDotEye(n, l, s.eyes[k]);
-            const float theta = std::min(std::acos(std::clamp(x, -1.0f, 1.0f)), s.thetaMax[k]);
+            const float theta = std::min(acosFast(std::clamp(x, -1.0f, 1.0f)), s.thetaMax[k]);
             // Distance to the closest existing sample; a vertex without one gains its whole range.
             float closest = s.thetaMax[k];
             const float* first = s.angles.data() + s.offsets[k];
@@ -172,21 +224,37 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         const int bins = o.azimuthBins * o.polarBins;
         std::vector<double> weight(bins, 0.0);
         std::vector<Eigen::Vector3d> sum(bins, Eigen::Vector3d::Zero());
+        // Each vertex's vote in parallel, then summed in vertex order (the same sums whatever the
+        // thread count).
+        struct Vote {
+            float gap = 0;
+            int bin = -1;
+            Eigen::Vector3f light = Eigen::Vector3f::Zero();
+        };
+        std::vector<Vote> votes(s.vertices.size());
+        parallelRanges(s.vertices.size(), job.threads(), [&](std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) {
+                const auto [gap, alpha] = largestGap(s, k);
+                votes[k].gap = gap;
+                if (!(gap > 0)) continue;
+                const Eigen::Vector3f lw = wantedLight(s.eyes[k], mesh.normals[s.vertices[k]], alpha);
+                const Eigen::Vector3d lp = model::worldToLp(lw.cast<double>(), view);
+                double azimuth = std::atan2(lp.y(), lp.x());
+                if (azimuth < 0) azimuth += 2 * kPi;
+                const double polar = std::acos(std::clamp(lp.z(), -1.0, 1.0));
+                const int a = std::min(o.azimuthBins - 1, static_cast<int>(azimuth / (2 * kPi) * o.azimuthBins));
+                const int p = std::min(o.polarBins - 1, static_cast<int>(polar / kPi * o.polarBins));
+                votes[k].bin = p * o.azimuthBins + a;
+                votes[k].light = lw;
+            }
+        });
         double gapSum = 0;
-        for (std::size_t k = 0; k < s.vertices.size(); ++k) {
-            const auto [gap, alpha] = largestGap(s, k);
-            gapSum += gap;
-            if (!(gap > 0)) continue;
-            const Eigen::Vector3f lw = wantedLight(s.eyes[k], mesh.normals[s.vertices[k]], alpha);
-            const Eigen::Vector3d lp = model::worldToLp(lw.cast<double>(), view);
-            double azimuth = std::atan2(lp.y(), lp.x());
-            if (azimuth < 0) azimuth += 2 * kPi;
-            const double polar = std::acos(std::clamp(lp.z(), -1.0, 1.0));
-            const int a = std::min(o.azimuthBins - 1, static_cast<int>(azimuth / (2 * kPi) * o.azimuthBins));
-            const int p = std::min(o.polarBins - 1, static_cast<int>(polar / kPi * o.polarBins));
-            const double w = 0.5 * gap;
-            weight[p * o.azimuthBins + a] += w;
-            sum[p * o.azimuthBins + a] += w * lw.cast<double>();
+        for (const Vote& vote : votes) {
+            gapSum += vote.gap;
+            if (vote.bin < 0) continue;
+            const double w = 0.5 * vote.gap;
+            weight[vote.bin] += w;
+            sum[vote.bin] += w * vote.light.cast<double>();
         }
         result.meanGapDeg = gapSum / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
         std::vector<int> order(bins);
