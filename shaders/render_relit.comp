@@ -12,7 +12,7 @@ layout(std430, binding = 1) readonly buffer Triangles { uint triangles[]; };
 layout(std430, binding = 2) readonly buffer Ids { uint ids[]; };           // per pixel; 0xFFFFFFFF: none
 layout(std430, binding = 3) readonly buffer Undistorted { vec2 undistorted[]; };  // per pixel, with distortion
 layout(std430, binding = 4) readonly buffer Coefficients { float coefficients[]; };  // uFloats a vertex
-layout(std430, binding = 5) readonly buffer States { uint states[]; };     // 0: unobserved
+layout(std430, binding = 5) readonly buffer States { uint states[]; };     // 0: unobserved (or degrees: < 0)
 layout(std430, binding = 6) readonly buffer ShadowDepth { uint shadowDepth[]; };
 layout(std430, binding = 7) readonly buffer Params { float pf[]; };
 layout(std430, binding = 8) writeonly buffer Colour { vec4 colour[]; };    // linear RGB, alpha
@@ -26,9 +26,11 @@ layout(std430, binding = 9) writeonly buffer Modelled { uint modelled[]; };
 // offset, 25 slope scale, 26 max tan, 27 shadow constant bias, 28 ambient, 29..32 fx fy cx cy,
 // 33..35 unobserved colour; then small integers: 36 width, 37 height, 38 model, 39 terms,
 // 40 floats, 41 luminance, 42 srgb domain, 43 fits shadows, 44 shadow map, 45 shadow size,
-// 46 distortion.
+// 46 distortion, 47 states are the GPU fitter's degrees (int, −1: unobserved).
 vec3 pfVec(int i) { return vec3(pf[i], pf[i + 1], pf[i + 2]); }
 int pint(int i) { return int(pf[i]); }
+
+bool observed(uint v) { return pint(47) != 0 ? int(states[v]) >= 0 : states[v] != 0u; }
 
 vec3 vertexPosition(uint v) { return vertices[3u * v].xyz; }
 vec3 vertexNormal(uint v) { return vertices[3u * v + 1u].xyz; }
@@ -79,7 +81,7 @@ void main() {
         const float b = bary[k];
         n += b * vertexNormal(corner[k]);
         frameNormal += b * vertexFrameNormal(corner[k]);
-        if (states[corner[k]] == 0u) {
+        if (!observed(corner[k])) {
             allObserved = false;
             continue;
         }

@@ -68,6 +68,17 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     m_program.set("uRidge", options.ridge);
     m_program.set("uMinPivot", options.minPivot);
     m_program.set("uMaxDegree", options.maxDegree);
+    m_residentCoefficients = gpu::Buffer(gpu::NoCreate);
+    m_residentDegrees = gpu::Buffer(gpu::NoCreate);
+    if (gpuOptions.resident) {
+        auto c = gpu::Buffer::create(n * 12 * sizeof(float));
+        auto d = gpu::Buffer::create(n * sizeof(std::int32_t));
+        if (!c || !d)
+            return fail("the GPU fit cannot keep its results on the GPU (" + (!c ? c.error() : d.error()).message +
+                        "); lower --gpu-memory-budget or use --device cpu");
+        m_residentCoefficients = std::move(*c);
+        m_residentDegrees = std::move(*d);
+    }
     std::vector<std::int32_t> degrees(chunk);
     std::vector<float> coefficients(chunk * 12);  // the shader's 12 floats a vertex, packed
     m_lastChunk = chunk;
@@ -85,6 +96,12 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
         b.degrees.bindStorage(3);
         m_program.set("uCount", static_cast<std::uint32_t>(count));
         m_program.dispatch(count);
+        if (gpuOptions.resident) {
+            if (auto st = m_residentCoefficients.copyFrom(b.coefficients, 0, begin * 12 * sizeof(float), count * 12 * sizeof(float)); !st)
+                return st;
+            if (auto st = m_residentDegrees.copyFrom(b.degrees, 0, begin * sizeof(std::int32_t), count * sizeof(std::int32_t)); !st)
+                return st;
+        }
         if (auto st = b.coefficients.download(0, count * 12 * sizeof(float), coefficients.data()); !st) return st;
         if (auto st = b.degrees.download(0, count * sizeof(std::int32_t), degrees.data()); !st) return st;
         for (std::size_t i = 0; i < count; ++i) {
@@ -101,6 +118,11 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     }
     job.report(1.0, "fitting on the GPU");
     return {};
+}
+
+ResidentFit GpuFitter::residentFit() const {
+    if (m_residentCoefficients.empty()) return {};
+    return {&m_residentCoefficients, &m_residentDegrees, 12};
 }
 
 }  // namespace relume::fit

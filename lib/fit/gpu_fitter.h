@@ -17,6 +17,17 @@ struct GpuFitOptions {
     // GPU memory the fit may hold at once, bytes; 0: a quarter of what the driver reports, or
     // 512 MiB when it reports nothing (`--gpu-memory-budget`).
     std::size_t memoryBudget = 0;
+    // Keep every vertex's coefficients and degree on the GPU after the fit (residentCoefficients),
+    // for a GPU renderer that reads them directly: 16 more bytes a vertex held between fits.
+    bool resident = false;
+};
+
+// The fit's results left on the GPU (GpuFitOptions::resident): per vertex 12 floats (the
+// polynomial's r0..r3 g0..g3 b0..b3) and the degree as an int (−1: no sample).
+struct ResidentFit {
+    const gpu::Buffer* coefficients = nullptr;
+    const gpu::Buffer* degrees = nullptr;
+    int floatsPerVertex = 12;
 };
 
 // The GPU bytes a chunk of `vertices` takes (moments, counts, coefficients, degrees).
@@ -34,6 +45,8 @@ public:
 
     std::size_t lastChunkVertices() const { return m_lastChunk; }
     std::size_t lastChunks() const { return m_lastChunks; }
+    // The last fit's results on the GPU, when it ran with `resident`; empty otherwise.
+    ResidentFit residentFit() const;
 
 private:
     explicit GpuFitter(gpu::Context& context, gpu::ComputeProgram program)
@@ -42,6 +55,7 @@ private:
     gpu::Context* m_context;
     gpu::ComputeProgram m_program;
     std::size_t m_lastChunk = 0, m_lastChunks = 0;
+    gpu::Buffer m_residentCoefficients{gpu::NoCreate}, m_residentDegrees{gpu::NoCreate};
 };
 
 }  // namespace relume::fit

@@ -102,6 +102,15 @@ Status Buffer::download(std::size_t offset, std::size_t bytes, void* out) const 
     return {};
 }
 
+Status Buffer::copyFrom(const Buffer& source, std::size_t sourceOffset, std::size_t offset, std::size_t bytes) {
+    if (sourceOffset + bytes > source.m_size || offset + bytes > m_size) return fail("GPU buffer copy beyond an end");
+    clearErrors();
+    glCopyNamedBufferSubData(source.m_id, m_id, static_cast<GLintptr>(sourceOffset), static_cast<GLintptr>(offset),
+                             static_cast<GLsizeiptr>(bytes));
+    if (const GLenum e = glGetError(); e != GL_NO_ERROR) return fail("GPU buffer copy failed: " + glErrorText(e));
+    return {};
+}
+
 void Buffer::bindStorage(unsigned index) const { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, index, m_id); }
 
 // ---- ComputeProgram ----

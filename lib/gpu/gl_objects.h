@@ -36,6 +36,8 @@ public:
 
     Status upload(std::size_t offset, std::size_t bytes, const void* data);
     Status download(std::size_t offset, std::size_t bytes, void* out) const;
+    // Copies bytes from another buffer on the GPU, without a round trip through the CPU.
+    Status copyFrom(const Buffer& source, std::size_t sourceOffset, std::size_t offset, std::size_t bytes);
     void bindStorage(unsigned index) const;  // binding = index in the shader
 
 private:

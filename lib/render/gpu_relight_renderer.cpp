@@ -19,8 +19,11 @@ Expected<GpuRelightRenderer> GpuRelightRenderer::create(gpu::Context& context) {
 
 Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const fit::FitResult& fit,
                                                   const model::Camera& camera, const Eigen::Vector3d& light,
-                                                  const RenderOptions& options, const Job& job) {
-    if (fit.vertexCount() != mesh.vertexCount()) return fail("internal: the fit is for another mesh");
+                                                  const RenderOptions& options, const Job& job,
+                                                  const fit::ResidentFit* resident) {
+    if (resident && (!resident->coefficients || !resident->degrees || !model::isPolynomial(fit.model)))
+        return fail("internal: resident coefficients are the GPU fitter's, of a polynomial model");
+    if (!resident && fit.vertexCount() != mesh.vertexCount()) return fail("internal: the fit is for another mesh");
     if (auto st = m_context->makeCurrent(); !st) return std::unexpected(st.error());
     if (auto st = m_mesh.upload(mesh); !st) return std::unexpected(st.error());
     const Eigen::Vector3f l = light.cast<float>().normalized();
@@ -51,13 +54,17 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
     job.checkCancelled();
     std::vector<float> undistorted;
     for (const auto& p : raster::undistortedPixels(camera)) undistorted.insert(undistorted.end(), {p.x(), p.y()});
-    // The fit's coefficients, `floats` a vertex, and the states.
-    const int floats = info.floats();
-    std::vector<float> coefficients(fit.vertexCount() * static_cast<std::size_t>(floats));
-    std::vector<std::uint32_t> states(fit.vertexCount());
-    for (std::size_t v = 0; v < fit.vertexCount(); ++v) {
-        std::copy_n(fit.coefficients[v].begin(), floats, coefficients.begin() + static_cast<std::ptrdiff_t>(v * floats));
-        states[v] = static_cast<std::uint32_t>(fit.state[v]);
+    // The fit's coefficients, `floats` a vertex, and the states (or the resident ones).
+    const int floats = resident ? resident->floatsPerVertex : info.floats();
+    std::vector<float> coefficients;
+    std::vector<std::uint32_t> states;
+    if (!resident) {
+        coefficients.resize(fit.vertexCount() * static_cast<std::size_t>(floats));
+        states.resize(fit.vertexCount());
+        for (std::size_t v = 0; v < fit.vertexCount(); ++v) {
+            std::copy_n(fit.coefficients[v].begin(), floats, coefficients.begin() + static_cast<std::ptrdiff_t>(v * floats));
+            states[v] = static_cast<std::uint32_t>(fit.state[v]);
+        }
     }
     const Eigen::Matrix3f Rt = camera.R.transpose().cast<float>();
     const Eigen::Vector3f center = camera.center().cast<float>();
@@ -73,7 +80,7 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
                          options.unobservedColour[1], options.unobservedColour[2]});
     for (const int value : {camera.width, camera.height, static_cast<int>(fit.model), info.terms, floats,
                             info.luminance ? 1 : 0, fit.domain == model::FitDomain::Srgb ? 1 : 0, fitsShadows ? 1 : 0,
-                            shadowTest ? 1 : 0, shadowSize, camera.hasDistortion() ? 1 : 0})
+                            shadowTest ? 1 : 0, shadowSize, camera.hasDistortion() ? 1 : 0, resident ? 1 : 0})
         pf.push_back(static_cast<float>(value));
     const std::size_t pixels = static_cast<std::size_t>(camera.width) * camera.height;
     auto undistortedBuffer = gpu::uploadBuffer(undistorted.data(), undistorted.size() * sizeof(float));
@@ -88,8 +95,13 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
     m_mesh.triangles().bindStorage(1);
     ids->ids.bindStorage(2);
     undistortedBuffer->bindStorage(3);
-    coefficientBuffer->bindStorage(4);
-    stateBuffer->bindStorage(5);
+    if (resident) {
+        resident->coefficients->bindStorage(4);
+        resident->degrees->bindStorage(5);
+    } else {
+        coefficientBuffer->bindStorage(4);
+        stateBuffer->bindStorage(5);
+    }
     shadowDepth.bindStorage(6);
     params->bindStorage(7);
     colour->bindStorage(8);

@@ -10,6 +10,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "gpu/context.h"
+#include "fit/gpu_fitter.h"
 #include "gpu/gl_objects.h"
 #include "raster/gpu_rasterizer.h"
 #include "render/relight_renderer.h"
@@ -20,9 +21,12 @@ class GpuRelightRenderer {
 public:
     static Expected<GpuRelightRenderer> create(gpu::Context& context);
 
+    // With `resident` (fit::GpuFitter::residentFit of this fit), the coefficients and states are
+    // read from the GPU fitter's buffers, without a round trip through the CPU; `fit` then only
+    // gives the model and the domain.
     Expected<RenderResult> render(const model::Mesh& mesh, const fit::FitResult& fit, const model::Camera& camera,
                                   const Eigen::Vector3d& light, const RenderOptions& options = {},
-                                  const Job& job = Job::quiet());
+                                  const Job& job = Job::quiet(), const fit::ResidentFit* resident = nullptr);
 
 private:
     GpuRelightRenderer(gpu::Context& context, raster::GpuRasterizer rasterizer, gpu::ComputeProgram shade)

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include "fit/basis_fitter.h"
+#include "fit/gpu_fitter.h"
 #include "gl/gl_test_context.h"
 #include "io/mesh_io.h"
 #include "model/color.h"
 #include "model/light.h"
 #include "render/gpu_relight_renderer.h"
+#include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
 #include "support/test_support.h"
@@ -45,7 +47,60 @@ Difference compare(const render::RenderResult& a, const render::RenderResult& b)
     return d;
 }
 
+// The bunny's samples from `count` synthetic photos of the camera.
+samples::SampleStore projectedStore(const model::Mesh& mesh, const model::Camera& camera, int count, bool keepShadowed) {
+    const auto material = synth::LambertGgxMaterial::procedural(mesh);
+    samples::SampleStore store(mesh.vertexCount());
+    samples::ProjectionOptions o;
+    o.keepShadowed = keepShadowed;
+    const auto lights = synth::hemisphereLights(count, 20, 80, 0.0, 2);
+    for (int i = 0; i < count; ++i) {
+        const Eigen::Vector3d l = model::lpToWorld(lights[static_cast<std::size_t>(i)], camera);
+        const cv::Mat photo = synth::renderSyntheticPhoto(mesh, material, camera, l);
+        auto s = samples::projectPhoto(mesh, camera, l, photo, i + 1, o);
+        EXPECT_TRUE(s);
+        if (s) store.add(std::move(*s));
+    }
+    return store;
+}
+
 }  // namespace
+
+TEST(GpuRender, ReadsTheGpuFittersCoefficientsWithoutARoundTrip) {
+    RELUME_REQUIRE_GL(ctx);
+    auto renderer = render::GpuRelightRenderer::create(ctx);
+    auto fitter = fit::GpuFitter::create(ctx);
+    ASSERT_TRUE(renderer && fitter);
+    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    ASSERT_TRUE(loaded);
+    const model::Mesh& mesh = loaded->mesh;
+    const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);
+    const auto store = projectedStore(mesh, camera, 16, false);
+    const auto moments = samples::Moments::build(model::ReflectanceModel::CosCubic, mesh, store, 2);
+    fit::GpuFitOptions o;
+    o.resident = true;
+    o.memoryBudget = 3000 * fit::kGpuFitBytesPerVertex;  // several chunks
+    fit::FitResult fitted;
+    ASSERT_TRUE(fitter->fit(moments, {}, fitted, o));
+    EXPECT_GE(fitter->lastChunks(), 2u);
+    const auto resident = fitter->residentFit();
+    ASSERT_NE(resident.coefficients, nullptr);
+    const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.6, 0.74).normalized();
+    render::RenderOptions ro;
+    ro.shadowMapSize = 512;
+    auto fromGpu = renderer->render(mesh, fitted, camera, light, ro, Job::quiet(), &resident);
+    auto uploaded = renderer->render(mesh, fitted, camera, light, ro);
+    ASSERT_TRUE(fromGpu && uploaded) << (fromGpu ? uploaded.error().message : fromGpu.error().message);
+    EXPECT_EQ(cv::norm(fromGpu->rgba, uploaded->rgba, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(fromGpu->modelled, uploaded->modelled, cv::NORM_INF), 0.0);
+    const auto d = compare(render::renderRelit(mesh, fitted, camera, light, ro), *fromGpu);
+    EXPECT_GT(d.covered, 5000u);
+    EXPECT_LE(d.worst8, 1);
+    // Without `resident` there is nothing to read.
+    fit::FitResult again;
+    ASSERT_TRUE(fitter->fit(moments, {}, again));
+    EXPECT_EQ(fitter->residentFit().coefficients, nullptr);
+}
 
 TEST(GpuRender, EveryModelRendersAsOnTheCpu) {
     RELUME_REQUIRE_GL(ctx);
@@ -54,20 +109,9 @@ TEST(GpuRender, EveryModelRendersAsOnTheCpu) {
     auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res4.ply"));
     ASSERT_TRUE(loaded);
     const model::Mesh& mesh = loaded->mesh;
-    const auto material = synth::LambertGgxMaterial::procedural(mesh);
     const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);
     // Shadow-keeping projections (every model can fit from them) of 24 lights.
-    samples::SampleStore store(mesh.vertexCount());
-    samples::ProjectionOptions o;
-    o.keepShadowed = true;
-    const auto lights = synth::hemisphereLights(24, 20, 80, 0.0, 2);
-    for (int i = 0; i < 24; ++i) {
-        const Eigen::Vector3d l = model::lpToWorld(lights[static_cast<std::size_t>(i)], camera);
-        const cv::Mat photo = synth::renderSyntheticPhoto(mesh, material, camera, l);
-        auto s = samples::projectPhoto(mesh, camera, l, photo, i + 1, o);
-        ASSERT_TRUE(s);
-        store.add(std::move(*s));
-    }
+    const auto store = projectedStore(mesh, camera, 24, true);
     // The render: another camera, with distortion, a light the fit never saw.
     auto view = synth::frameMesh(mesh, Eigen::Vector3d(0.3, 0.2, 1).normalized(), {0, 1, 0}, 200, 150, 30, 0.9);
     view.dist = {-0.1, 0.02, 0.001, 0.0, 0.0};
