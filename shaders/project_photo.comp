@@ -28,7 +28,12 @@ layout(std430, binding = 9) writeonly buffer Result { vec4 result[]; };  // rgb,
 //     30 camera constant bias, 31 shadow constant bias, 32 min cos view, 33 min cos light, 34 saturation
 // pd: 0..3 map fx fy cx cy, 4..7 photo camera fx fy cx cy, 8..12 k1 k2 p1 p2 k3
 // pi: 0 map width, 1 map height, 2 photo width, 3 photo height, 4 shadow size, 5 has mask,
-//     6 vertices, 7 keep shadowed, 8 has distortion
+//     6 vertices, 7 keep shadowed, 8 has distortion, 9 first row of the photo band in `photo`,
+//     10 first and 11 end row of the band's own rows
+// A photo larger than one storage block comes in bands of rows, one dispatch each: a band holds
+// its own rows and the next one (a bilinear sample reads rows y0 and y0 + 1), and a dispatch
+// writes the vertices whose y0 is its own, and every vertex that fails before sampling (the same
+// outcome in every dispatch).
 const float kBack = 0.0, kHidden = 1.0, kOutside = 2.0, kUnlit = 3.0, kSaturated = 4.0, kKept = 5.0;
 
 vec3 pfVec(int i) { return vec3(pf[i], pf[i + 1], pf[i + 2]); }
@@ -149,7 +154,7 @@ ShadowTest shadowTest() {
 }
 
 vec3 texel(int x, int y) {
-    const uint i = 3u * (uint(y) * uint(pi[2]) + uint(x));
+    const uint i = 3u * (uint(y - pi[9]) * uint(pi[2]) + uint(x));
     return vec3(photo[i], photo[i + 1u], photo[i + 2u]);
 }
 
@@ -159,34 +164,43 @@ bool masked(dvec2 pix) {
     return ((mask[i >> 2] >> (8u * (i & 3u))) & 0xFFu) != 0u;
 }
 
+// The outcome of vertex v up to the sample; true when it reached the sample (p0, f set).
+bool testsPassed(uint v, out float outcome, out ivec2 p0, out vec2 f) {
+    const vec3 p = vertices[3u * v].xyz, n = vertices[3u * v + 1u].xyz;
+    outcome = kBack;
+    const vec3 e = normalized(pfVec(12) - p);
+    if (!(dot3(n, e) > pf[32])) return false;
+    const vec3 q = cameraPoint(p);
+    outcome = kHidden;
+    if (!visible(p, n, q)) return false;
+    outcome = kOutside;
+    dvec2 pix;
+    if (!projectPixel(q, pix) || !bilinearAt(pix, p0, f)) return false;
+    precise float tapBias = 2.0 * cameraBias(p, n, q);
+    if (!tapsOnSameSurface(q, pix, p0, f, tapBias)) return false;
+    if (masked(pix)) return false;
+    outcome = kUnlit;
+    if (pi[7] == 0 && (!(dot3(n, pfVec(15)) > pf[33]) || !shadowUnoccluded(shadowTest(), p, n))) return false;
+    return true;
+}
+
 void main() {
     const uint v = dispatchIndex();
     if (v >= uint(pi[6])) return;
-    const vec3 p = vertices[3u * v].xyz, n = vertices[3u * v + 1u].xyz;
-    result[v] = vec4(0.0, 0.0, 0.0, kBack);
-    const vec3 e = normalized(pfVec(12) - p);
-    if (!(dot3(n, e) > pf[32])) return;
-    const vec3 q = cameraPoint(p);
-    if (!visible(p, n, q)) {
-        result[v].w = kHidden;
-        return;
-    }
-    result[v].w = kOutside;
-    dvec2 pix;
+    float outcome;
     ivec2 p0;
     vec2 f;
-    if (!projectPixel(q, pix) || !bilinearAt(pix, p0, f)) return;
-    precise float tapBias = 2.0 * cameraBias(p, n, q);
-    if (!tapsOnSameSurface(q, pix, p0, f, tapBias)) return;
-    if (masked(pix)) return;
-    result[v].w = kUnlit;
-    if (pi[7] == 0 && (!(dot3(n, pfVec(15)) > pf[33]) || !shadowUnoccluded(shadowTest(), p, n))) return;
+    if (!testsPassed(v, outcome, p0, f)) {
+        result[v] = vec4(0.0, 0.0, 0.0, outcome);
+        return;
+    }
+    if (p0.y < pi[10] || p0.y >= pi[11]) return;  // another band's vertex
     const vec3 c00 = texel(p0.x, p0.y), c10 = texel(p0.x + 1, p0.y);
     const vec3 c01 = texel(p0.x, p0.y + 1), c11 = texel(p0.x + 1, p0.y + 1);
     const float sat = pf[34];
     for (int ch = 0; ch < 3; ++ch)
         if (c00[ch] >= sat || c10[ch] >= sat || c01[ch] >= sat || c11[ch] >= sat) {
-            result[v].w = kSaturated;
+            result[v] = vec4(0.0, 0.0, 0.0, kSaturated);
             return;
         }
     precise vec3 top = c00 + f.x * (c10 - c00);

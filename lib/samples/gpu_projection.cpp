@@ -34,13 +34,19 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
                     " but its view's camera is " + std::to_string(camera.width) + "×" + std::to_string(camera.height));
     if (!options.mask.empty() && (options.mask.size() != photo.size() || options.mask.type() != CV_8U))
         return fail("the mask must be an 8-bit image of the photo's size");
-    const std::size_t photoBytes = photo.total() * 3 * sizeof(float);
-    const auto& info = m_context->info();
-    if (info.maxStorageBlockBytes > 0 && photoBytes > static_cast<std::size_t>(info.maxStorageBlockBytes))
-        return fail("the photo (" + std::to_string(photoBytes >> 20) + " MiB as float RGB) exceeds this GPU's storage "
-                    "block limit of " + std::to_string(info.maxStorageBlockBytes >> 20) + " MiB; project it on the CPU");
+    // Bands of rows within one storage block: `bandRows` own rows each, plus the next row.
+    const std::size_t rowBytes = static_cast<std::size_t>(photo.cols) * 3 * sizeof(float);
+    std::size_t limit = m_bandLimit;
+    if (const auto block = m_context->info().maxStorageBlockBytes; block > 0)
+        limit = limit ? std::min(limit, static_cast<std::size_t>(block)) : static_cast<std::size_t>(block);
+    int bandRows = photo.rows;
+    if (limit && static_cast<std::size_t>(photo.rows) * rowBytes > limit) {
+        bandRows = static_cast<int>(limit / rowBytes) - 1;
+        if (bandRows < 1) return fail("a photo row does not fit one GPU storage block; project it on the CPU");
+    }
     if (auto st = m_context->makeCurrent(); !st) return std::unexpected(st.error());
     if (auto st = m_mesh.upload(mesh); !st) return std::unexpected(allocationFailed(st.error()).error());
+    m_lastBands = 0;
     const Eigen::Vector3f l = light.cast<float>().normalized();
     const std::size_t n = mesh.vertexCount();
     const float constantBias = options.depthTest.constantBias * model::bounds(mesh).diagonal();
@@ -83,33 +89,40 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
     std::vector<double> pd = {mapCamera.fx, mapCamera.fy, mapCamera.cx, mapCamera.cy,
                               camera.fx,    camera.fy,    camera.cx,    camera.cy};
     pd.insert(pd.end(), camera.dist.begin(), camera.dist.end());
-    const std::vector<std::int32_t> pi = {mapCamera.width, mapCamera.height, photo.cols, photo.rows, shadowSize,
-                                          options.mask.empty() ? 0 : 1, static_cast<std::int32_t>(n),
-                                          options.keepShadowed ? 1 : 0, camera.hasDistortion() ? 1 : 0};
+    std::vector<std::int32_t> pi = {mapCamera.width, mapCamera.height, photo.cols, photo.rows, shadowSize,
+                                    options.mask.empty() ? 0 : 1, static_cast<std::int32_t>(n),
+                                    options.keepShadowed ? 1 : 0, camera.hasDistortion() ? 1 : 0, 0, 0, 0};
     std::vector<std::uint8_t> maskBytes;
     if (!options.mask.empty()) {
         const cv::Mat m = options.mask.isContinuous() ? options.mask : options.mask.clone();
         maskBytes.assign(m.data, m.data + m.total());
         maskBytes.resize((maskBytes.size() + 3) / 4 * 4, 0);
     }
-    auto photoBuffer = gpu::uploadBuffer(photo.ptr<float>(), photoBytes);
     auto maskBuffer = gpu::uploadBuffer(maskBytes.data(), maskBytes.size());
     auto pfBuffer = gpu::uploadBuffer(pf.data(), pf.size() * sizeof(float));
     auto pdBuffer = gpu::uploadBuffer(pd.data(), pd.size() * sizeof(double));
-    auto piBuffer = gpu::uploadBuffer(pi.data(), pi.size() * sizeof(std::int32_t));
     auto result = gpu::Buffer::create(std::max<std::size_t>(n, 1) * 4 * sizeof(float));
-    for (auto* b : {&photoBuffer, &maskBuffer, &pfBuffer, &pdBuffer, &piBuffer, &result})
+    for (auto* b : {&maskBuffer, &pfBuffer, &pdBuffer, &result})
         if (!*b) return std::unexpected(allocationFailed(b->error()).error());
-    m_mesh.vertices().bindStorage(0);
-    cameraDepth->depth.bindStorage(2);
-    shadowDepth.bindStorage(3);
-    photoBuffer->bindStorage(4);
-    maskBuffer->bindStorage(5);
-    pfBuffer->bindStorage(6);
-    pdBuffer->bindStorage(7);
-    piBuffer->bindStorage(8);
-    result->bindStorage(9);
-    m_project.dispatch(n);
+    for (int first = 0; first < photo.rows; first += bandRows) {
+        const int end = std::min(photo.rows, first + bandRows), stored = std::min(photo.rows, end + 1) - first;
+        auto band = gpu::uploadBuffer(photo.ptr<float>(first), static_cast<std::size_t>(stored) * rowBytes);
+        pi[9] = first, pi[10] = first, pi[11] = end;
+        auto piBuffer = gpu::uploadBuffer(pi.data(), pi.size() * sizeof(std::int32_t));
+        if (!band) return std::unexpected(allocationFailed(band.error()).error());
+        if (!piBuffer) return std::unexpected(allocationFailed(piBuffer.error()).error());
+        m_mesh.vertices().bindStorage(0);
+        cameraDepth->depth.bindStorage(2);
+        shadowDepth.bindStorage(3);
+        band->bindStorage(4);
+        maskBuffer->bindStorage(5);
+        pfBuffer->bindStorage(6);
+        pdBuffer->bindStorage(7);
+        piBuffer->bindStorage(8);
+        result->bindStorage(9);
+        m_project.dispatch(n);
+        ++m_lastBands;
+    }
     std::vector<float> values(n * 4);
     if (n)
         if (auto st = result->download(0, values.size() * sizeof(float), values.data()); !st)

@@ -4,8 +4,9 @@
 // projectPhoto's tests and bilinear sample. The colour correction, the 16-bit quantisation and
 // the assembly of the samples are the CPU's own code (projection::finishSample, assemble).
 //
-// The mesh stays on the GPU between photos (raster::GpuMesh). A photo must fit one storage block of the driver (a 24 MP photo takes 288 MB as
-// float RGB): larger photos are refused with a message, and the caller projects them on the CPU.
+// The mesh stays on the GPU between photos (raster::GpuMesh). The photo goes up as float RGB (a
+// 24 MP photo takes 288 MB); one larger than the driver's storage block goes in bands of rows, one
+// dispatch each.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -27,6 +28,10 @@ public:
                                    const cv::Mat& photo, int photoId, const ProjectionOptions& options,
                                    const Job& job = Job::quiet(), ProjectionStats* stats = nullptr);
 
+    // A smaller band size than the driver's storage block (tests; 0: the driver's).
+    void limitPhotoBand(std::size_t bytes) { m_bandLimit = bytes; }
+    int lastBands() const { return m_lastBands; }  // dispatches the last photo took
+
 private:
     GpuProjector(gpu::Context& context, raster::GpuRasterizer rasterizer, gpu::ComputeProgram project)
         : m_context(&context), m_rasterizer(std::move(rasterizer)), m_project(std::move(project)) {}
@@ -35,6 +40,8 @@ private:
     raster::GpuRasterizer m_rasterizer;
     gpu::ComputeProgram m_project;
     raster::GpuMesh m_mesh;  // resident between photos
+    std::size_t m_bandLimit = 0;
+    int m_lastBands = 0;
 };
 
 }  // namespace relume::samples

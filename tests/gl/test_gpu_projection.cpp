@@ -124,6 +124,21 @@ TEST(GpuProjection, DistortionMaskShadowKeepingAndColourCorrectionAgree) {
     EXPECT_NEAR(double(gpuStats.saturated), double(cpuStats.saturated), 0.001 * cpuStats.kept + 1);
 }
 
+TEST(GpuProjection, APhotoBeyondOneStorageBlockGoesInBands) {
+    RELUME_REQUIRE_GL(ctx);
+    auto projector = samples::GpuProjector::create(ctx);
+    ASSERT_TRUE(projector);
+    const Scene s = bunny(320, 240);
+    samples::ProjectionOptions o;
+    auto cpu = samples::projectPhoto(s.mesh, s.camera, s.light, s.photo, 1, o);
+    // Bands of 50 rows (plus the overlap row): 5 dispatches for 240 rows.
+    projector->limitPhotoBand(51 * 320 * 3 * sizeof(float));
+    auto gpu = projector->project(s.mesh, s.camera, s.light, s.photo, 1, o);
+    ASSERT_TRUE(cpu && gpu) << (gpu ? "" : gpu.error().message);
+    EXPECT_EQ(projector->lastBands(), 5);
+    expectTwins(compare(*cpu, *gpu), "in bands");
+}
+
 TEST(GpuProjection, BadInputIsRefused) {
     RELUME_REQUIRE_GL(ctx);
     auto projector = samples::GpuProjector::create(ctx);
