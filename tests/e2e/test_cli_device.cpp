@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli_run.h"
 #include "support/test_support.h"
@@ -64,6 +65,16 @@ TEST(CliDevice, GpuAndCpuFitsAgree) {
         EXPECT_EQ(projected[key], cpu[key]) << key;
     auto validateProjected = relumeJson({"validate", q.project.string(), "--device", "gpu", "--json"});
     EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), validateCpu["mean_psnr_srgb"].get<double>(), 1e-3);
+
+    // `render` on the GPU renderer and on the CPU's: the same PNG within one 8-bit level.
+    const fs::path cpuPng = p.dir / "cpu.png", gpuPng = p.dir / "gpu.png";
+    for (const auto& [device, png] : {std::pair{"cpu", cpuPng}, std::pair{"gpu", gpuPng}})
+        ASSERT_EQ(runRelume({"render", p.project.string(), "--view", "0", "--light", "0.3,0.4,0.87", "--out", png.string(),
+                             "--device", device}).exitCode, 0) << device;
+    const cv::Mat a = cv::imread(cpuPng.string(), cv::IMREAD_UNCHANGED), b = cv::imread(gpuPng.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(a.empty() || b.empty());
+    EXPECT_LE(cv::norm(a, b, cv::NORM_INF), 1.0);
+    EXPECT_GT(cv::countNonZero(a.reshape(1) > 0), 10000);
 }
 
 TEST(CliDevice, InfoSaysWhatEachChoiceGives) {
