@@ -62,8 +62,8 @@ relume_module(fit
 
 # The next light: votes over the largest angular gaps, scored by simulated shadow maps.
 relume_module(suggest
-  SOURCES suggest/next_light.cpp
-  DEPS relume::samples relume::raster)
+  SOURCES suggest/next_light.cpp suggest/gpu_scoring.cpp
+  DEPS relume::samples relume::raster relume::gpu)
 
 relume_module(render
   SOURCES render/relight_renderer.cpp render/gpu_relight_renderer.cpp render/error_map.cpp render/coverage_image.cpp

@@ -137,19 +137,23 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     std::optional<samples::GpuMoments> gpuMoments;
     std::optional<samples::GpuProjector> gpuProjector;
     std::optional<render::GpuRelightRenderer> gpuRenderer;
+    std::optional<suggest::GpuScorer> gpuScorer;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
         auto m = samples::GpuMoments::create(*device->context);
         auto p = samples::GpuProjector::create(*device->context);
         auto r = render::GpuRelightRenderer::create(*device->context);
-        if (f && m && p && r) {
+        auto sc = suggest::GpuScorer::create(*device->context);
+        if (f && m && p && r && sc) {
+            gpuScorer.emplace(std::move(*sc));
             gpuFitter.emplace(std::move(*f));
             gpuMoments.emplace(std::move(*m));
             gpuProjector.emplace(std::move(*p));
             gpuRenderer.emplace(std::move(*r));
         } else {
             std::cerr << "relume: warning: the GPU is not benchmarked: "
-                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : r.error()).message << std::endl;
+                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : !r ? r.error() : sc.error()).message
+                      << std::endl;
         }
     }
     const std::string fitName = "fit_from_moments/" + sizes;
@@ -191,16 +195,21 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             ->Unit(benchmark::kMillisecond)->Iterations(3);
     }
     // One next-light suggestion for the workload's view: votes, 10 simulated shadow maps.
-    benchmark::RegisterBenchmark(("suggest/" + sizes + "/" + std::to_string(photos) + "photos").c_str(),
-                                 [&](benchmark::State& st) {
-                                     for (auto _ : st) {
-                                         auto r = suggest::suggestLights(w->mesh, w->store, w->camera, {}, std::nullopt,
-                                                                         Job({}, nullptr, threads));
-                                         if (!r) st.SkipWithError(r.error().message.c_str());
-                                         benchmark::DoNotOptimize(r->ranked.data());
-                                     }
-                                 })
-        ->Unit(benchmark::kMillisecond)->Iterations(2);
+    const std::string suggestName = "suggest/" + sizes + "/" + std::to_string(photos) + "photos";
+    for (const bool onGpu : {false, true}) {
+        if (onGpu && !gpuScorer) break;
+        benchmark::RegisterBenchmark((suggestName + (onGpu ? "/gpu" : "/cpu")).c_str(),
+                                     [&, onGpu](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             auto r = suggest::suggestLights(w->mesh, w->store, w->camera, {}, std::nullopt,
+                                                                             Job({}, nullptr, threads),
+                                                                             onGpu ? &*gpuScorer : nullptr);
+                                             if (!r) st.SkipWithError(r.error().message.c_str());
+                                             else benchmark::DoNotOptimize(r->ranked.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(2);
+    }
     benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
                                  [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {
@@ -364,7 +373,10 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double refitCpu = seconds(refitName, false), refitGpu = seconds(refitName, true);
         const double projectCpu = seconds(projectName, false), projectGpu = seconds(projectName, true);
         const double renderCpu = seconds(renderName, false), renderGpu = seconds(renderName, true);
+        const double suggestCpu = seconds(suggestName, false), suggestGpu = seconds(suggestName, true);
         gpu = {{"device", device->description},
+               {"suggest_cpu_seconds", suggestCpu}, {"suggest_gpu_seconds", suggestGpu},
+               {"suggest_speedup", suggestGpu > 0 ? suggestCpu / suggestGpu : 0.0},
                {"render_cpu_seconds", renderCpu}, {"render_gpu_seconds", renderGpu},
                {"render_speedup", renderGpu > 0 ? renderCpu / renderGpu : 0.0},
                {"project_cpu_seconds", projectCpu}, {"project_gpu_seconds", projectGpu},
@@ -382,7 +394,9 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << "  project a photo: CPU " << projectCpu * 1e3 << " ms, GPU " << projectGpu * 1e3 << " ms, GPU "
                       << projectCpu / projectGpu << "× the CPU's speed\n"
                       << "  relight a frame: CPU " << renderCpu * 1e3 << " ms, GPU " << renderGpu * 1e3 << " ms, GPU "
-                      << renderCpu / renderGpu << "× the CPU's speed\n";
+                      << renderCpu / renderGpu << "× the CPU's speed\n"
+                      << "  one suggestion (scoring on the GPU): CPU " << suggestCpu * 1e3 << " ms, GPU " << suggestGpu * 1e3
+                      << " ms, GPU " << suggestCpu / suggestGpu << "× the CPU's speed\n";
     } else if (!a.json) {
         std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
                   << "); `relume bench --only speed --device gpu` measures one\n";

@@ -21,8 +21,11 @@ struct SuggestArgs {
 Status runSuggest(const SuggestArgs& a, const GlobalOptions& g) {
     if (a.count < 1) return fail("--count must be at least 1");
     if (a.excludeUsed && a.candidates.empty()) return fail("--exclude-used needs --candidates");
+    auto device = openDevice(g);  // declared first: it outlives the session
+    if (!device) return std::unexpected(device.error());
     auto s = pipeline::Session::open(a.project);
     if (!s) return std::unexpected(s.error());
+    if (auto st = useDevice(*s, *device, g); !st) return st;
     auto view = s->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
     pipeline::SuggestRequest request;

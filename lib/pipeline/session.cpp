@@ -556,7 +556,10 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!projector) return std::unexpected(projector.error());
     auto renderer = render::GpuRelightRenderer::create(context);
     if (!renderer) return std::unexpected(renderer.error());
+    auto scorer = suggest::GpuScorer::create(context);
+    if (!scorer) return std::unexpected(scorer.error());
     m_gpuRenderer.emplace(std::move(*renderer));
+    m_gpuScorer.emplace(std::move(*scorer));
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
     m_gpuProjector.emplace(std::move(*projector));

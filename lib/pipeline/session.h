@@ -282,6 +282,7 @@ private:
     std::optional<samples::GpuMoments> m_gpuMoments;
     std::optional<samples::GpuProjector> m_gpuProjector;
     mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident
+    std::optional<suggest::GpuScorer> m_gpuScorer;
     fit::GpuFitOptions m_gpuOptions;
     // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);

@@ -43,7 +43,8 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
     }
     suggest::SuggestOptions options = request.options;
     options.depthMapSize = std::min(options.depthMapSize, m_project.settings.depthMapSize);
-    auto result = suggest::suggestLights(m_mesh, m_store, camera, options, candidates, job);
+    auto result = suggest::suggestLights(m_mesh, m_store, camera, options, candidates, job,
+                                         m_gpuScorer ? &*m_gpuScorer : nullptr);
     if (!result) return std::unexpected(result.error());
     report.result = std::move(*result);
     return report;

@@ -1,5 +1,7 @@
 #include "suggest/next_light.h"
 
+#include "suggest/view_samples.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -14,24 +16,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// acos to 2e-8 radians (Abramowitz & Stegun 4.4.46), below float precision, at a fraction of
-// std::acos's cost: the suggestion takes one per sample of every visible vertex.
-inline float acosFast(float x) {
-    const float a = std::abs(x);
-    const float p = 1.5707963050f + a * (-0.2145988016f + a * (0.0889789874f + a * (-0.0501743046f +
-                    a * (0.0308918810f + a * (-0.0170881256f + a * (0.0066700901f + a * -0.0012624911f))))));
-    const float r = std::sqrt(1.0f - a) * p;
-    return x >= 0 ? r : static_cast<float>(kPi) - r;
-}
 
-// The visible vertices with their sorted sample angles θ (CSR), their eye vectors and θ_max.
-struct ViewSamples {
-    std::vector<std::uint32_t> vertices;
-    std::vector<Eigen::Vector3f> eyes;
-    std::vector<float> thetaMax;
-    std::vector<std::uint32_t> offsets;  // vertices.size() + 1
-    std::vector<float> angles;
-};
 
 // The store's photos grouped by camera centre (samples::cameraCenterGroups): a vertex's reflected
 // eye vector V = 2 (N·E) N − E is computed once per centre, and each sample's x = R·E = L·V costs
@@ -165,14 +150,32 @@ std::pair<float, float> largestGap(const ViewSamples& s, std::size_t k) {
     return {gap, middle};
 }
 
-ScoredLight score(const model::Mesh& mesh, const ViewSamples& s, const Candidate& c, const SuggestOptions& o,
-                  int threads) {
+void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vector3f& l, const SuggestOptions& o,
+                int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit);
+
+Expected<ScoredLight> score(const model::Mesh& mesh, const ViewSamples& s, const Candidate& c, const SuggestOptions& o,
+                            int threads, GpuScorer* gpu) {
     ScoredLight out;
     out.light = c;
     const Eigen::Vector3f l = c.world.cast<float>();
-    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
-    std::vector<double> partial(s.vertices.size(), 0.0);
+    std::vector<float> partial(s.vertices.size(), 0.0f);
     std::vector<std::uint8_t> lit(s.vertices.size(), 0);
+    if (gpu) {
+        if (auto st = gpu->score(mesh, l, o, partial, lit); !st) return std::unexpected(st.error());
+    } else {
+        scoreOnCpu(mesh, s, l, o, threads, partial, lit);
+    }
+    for (std::size_t k = 0; k < partial.size(); ++k) {
+        out.score += partial[k];
+        out.lit += lit[k];
+    }
+    out.meanGainDeg = s.vertices.empty() ? 0.0 : out.score / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
+    return out;
+}
+
+void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vector3f& l, const SuggestOptions& o,
+                int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
+    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
     parallelRanges(s.vertices.size(), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t k = begin; k < end; ++k) {
             const std::uint32_t v = s.vertices[k];
@@ -191,25 +194,22 @@ ScoredLight score(const model::Mesh& mesh, const ViewSamples& s, const Candidate
             lit[k] = 1;
         }
     });
-    for (std::size_t k = 0; k < partial.size(); ++k) {
-        out.score += partial[k];
-        out.lit += lit[k];
-    }
-    out.meanGainDeg = s.vertices.empty() ? 0.0 : out.score / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
-    return out;
 }
 
 }  // namespace
 
 Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
                                       const model::Camera& view, const SuggestOptions& o,
-                                      const std::optional<std::vector<Candidate>>& candidates, const Job& job) {
+                                      const std::optional<std::vector<Candidate>>& candidates, const Job& job,
+                                      GpuScorer* gpu) {
     job.report(0.0, "gathering the view's samples");
     const ViewSamples s = gatherSamples(mesh, store, view, o, job);
     if (s.vertices.empty())
         return fail("no vertex of the mesh is visible from the view (check its camera: `relume align`)");
     SuggestResult result;
     result.visible = s.vertices.size();
+    if (gpu)
+        if (auto st = gpu->prepare(mesh, s); !st) return std::unexpected(st.error());
 
     std::vector<Candidate> toScore;
     std::vector<double> binVotes;
@@ -271,9 +271,10 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
     for (std::size_t i = 0; i < toScore.size(); ++i) {
         job.checkCancelled();
         job.report(0.1 + 0.9 * static_cast<double>(i) / toScore.size(), "simulating candidate lights");
-        ScoredLight sl = score(mesh, s, toScore[i], o, job.threads());
-        if (i < binVotes.size()) sl.votes = binVotes[i];
-        result.ranked.push_back(std::move(sl));
+        auto sl = score(mesh, s, toScore[i], o, job.threads(), gpu);
+        if (!sl) return std::unexpected(sl.error());
+        if (i < binVotes.size()) sl->votes = binVotes[i];
+        result.ranked.push_back(std::move(*sl));
     }
     std::stable_sort(result.ranked.begin(), result.ranked.end(),
                      [](const ScoredLight& a, const ScoredLight& b) { return a.score > b.score; });

@@ -16,6 +16,9 @@
 #include "base/job.h"
 #include "model/camera.h"
 #include "model/mesh.h"
+#include "gpu/context.h"
+#include "gpu/gl_objects.h"
+#include "raster/gpu_rasterizer.h"
 #include "samples/sample_store.h"
 
 namespace relume::suggest {
@@ -50,10 +53,36 @@ struct SuggestResult {
     double meanGapDeg = 0;            // mean largest gap of those vertices
 };
 
-// view: the view's camera. candidates: score these instead of the voted bins.
+struct ViewSamples;
+
+// The scoring on the GPU (suggest/gpu_scoring.cpp): each candidate's shadow map rasterised and
+// every voting vertex scored by a compute shader (shaders/score_lights.comp) with the CPU's
+// arithmetic; the sums are the CPU's, in vertex order.
+class GpuScorer {
+public:
+    static Expected<GpuScorer> create(gpu::Context& context);
+    // The view's samples, uploaded once per suggestion.
+    Status prepare(const model::Mesh& mesh, const ViewSamples& samples);
+    // Per voting vertex: its gain (0 when unlit) and whether the light reaches it.
+    Status score(const model::Mesh& mesh, const Eigen::Vector3f& light, const SuggestOptions& options,
+                 std::vector<float>& partial, std::vector<std::uint8_t>& lit);
+
+private:
+    GpuScorer(gpu::Context& context, raster::GpuRasterizer rasterizer, gpu::ComputeProgram program)
+        : m_context(&context), m_rasterizer(std::move(rasterizer)), m_program(std::move(program)) {}
+    gpu::Context* m_context;
+    raster::GpuRasterizer m_rasterizer;
+    gpu::ComputeProgram m_program;
+    raster::GpuMesh m_mesh;
+    std::size_t m_count = 0;
+    gpu::Buffer m_vertices{gpu::NoCreate}, m_eyes{gpu::NoCreate}, m_thetaMax{gpu::NoCreate},
+        m_offsets{gpu::NoCreate}, m_angles{gpu::NoCreate};
+};
+
+// view: the view's camera. candidates: score these instead of the voted bins. gpu: score on it.
 Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
                                       const model::Camera& view, const SuggestOptions& options = {},
                                       const std::optional<std::vector<Candidate>>& candidates = std::nullopt,
-                                      const Job& job = Job::quiet());
+                                      const Job& job = Job::quiet(), GpuScorer* gpu = nullptr);
 
 }  // namespace relume::suggest

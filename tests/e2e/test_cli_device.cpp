@@ -66,6 +66,17 @@ TEST(CliDevice, GpuAndCpuFitsAgree) {
     auto validateProjected = relumeJson({"validate", q.project.string(), "--device", "gpu", "--json"});
     EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), validateCpu["mean_psnr_srgb"].get<double>(), 1e-3);
 
+    // `suggest` scored on the GPU and on the CPU: the same ranking and scores.
+    auto suggestCpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--json", "--device", "cpu"});
+    auto suggestGpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--json", "--device", "gpu"});
+    ASSERT_EQ(suggestCpu.size(), suggestGpu.size());
+    ASSERT_FALSE(suggestCpu.empty());
+    for (std::size_t i = 0; i < suggestCpu.size(); ++i) {
+        EXPECT_EQ(suggestCpu[i]["light_lp"], suggestGpu[i]["light_lp"]) << i;
+        EXPECT_NEAR(suggestCpu[i]["score"].get<double>(), suggestGpu[i]["score"].get<double>(),
+                    1e-5 * suggestCpu[i]["score"].get<double>()) << i;
+    }
+
     // `render` on the GPU renderer and on the CPU's: the same PNG within one 8-bit level.
     const fs::path cpuPng = p.dir / "cpu.png", gpuPng = p.dir / "gpu.png";
     for (const auto& [device, png] : {std::pair{"cpu", cpuPng}, std::pair{"gpu", gpuPng}})

@@ -14,6 +14,7 @@
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
+#include "suggest/next_light.h"
 #include "support/test_support.h"
 #include "synth/acquisition.h"
 #include "synth/materials.h"
@@ -139,6 +140,41 @@ TEST(GpuRender, EveryModelRendersAsOnTheCpu) {
                 EXPECT_LE(d.worst8, 1) << what;
             }
         }
+}
+
+}  // namespace relume
+
+namespace relume {
+
+// The next-light suggestion scored on the GPU (suggest::GpuScorer) against the CPU's scoring: the
+// same candidates in the same order with the same scores, voted bins and a dome of candidates.
+TEST(GpuSuggest, ScoresTheCandidatesAsTheCpu) {
+    RELUME_REQUIRE_GL(ctx);
+    auto scorer = suggest::GpuScorer::create(ctx);
+    ASSERT_TRUE(scorer) << scorer.error().message;
+    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    ASSERT_TRUE(loaded);
+    const model::Mesh& mesh = loaded->mesh;
+    const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);
+    const auto store = projectedStore(mesh, camera, 8, false);
+    std::vector<suggest::Candidate> dome;
+    for (const auto& lp : synth::hemisphereLights(40, 10, 85, 0.5, 3))
+        dome.push_back({model::lpToWorld(lp, camera), "", static_cast<int>(dome.size())});
+    for (const bool voted : {true, false}) {
+        const auto candidates = voted ? std::nullopt : std::optional(dome);
+        auto cpu = suggest::suggestLights(mesh, store, camera, {}, candidates);
+        auto gpu = suggest::suggestLights(mesh, store, camera, {}, candidates, Job::quiet(), &*scorer);
+        ASSERT_TRUE(cpu && gpu) << (gpu ? cpu.error().message : gpu.error().message);
+        ASSERT_EQ(cpu->ranked.size(), gpu->ranked.size());
+        ASSERT_GE(cpu->ranked.size(), voted ? 5u : 40u);
+        for (std::size_t i = 0; i < cpu->ranked.size(); ++i) {
+            EXPECT_EQ(cpu->ranked[i].light.world, gpu->ranked[i].light.world) << i;
+            EXPECT_NEAR(cpu->ranked[i].score, gpu->ranked[i].score, 1e-5 * cpu->ranked[i].score) << i;
+            EXPECT_EQ(cpu->ranked[i].lit, gpu->ranked[i].lit) << i;
+        }
+        EXPECT_GT(cpu->ranked.front().lit, 1000u);
+        EXPECT_LT(cpu->ranked.back().lit, cpu->visible) << "some candidates must leave vertices in shadow";
+    }
 }
 
 }  // namespace relume
