@@ -530,10 +530,10 @@ void Session::lendSamples(const Job& job) {
         const model::Photo* p = m_project.findPhoto(photo.photoId());
         sees.push_back(&seenBy(p->view, job.threads()));
     }
-    const samples::ProjectionOptions projection;  // the projection's N·L threshold
+    // The projection's N·L threshold; shadow-keeping models keep every light.
     const float minCosLight = model::modelInfo(m_project.settings.model).fitsShadows
                                   ? -2.0f
-                                  : static_cast<float>(projection.minCosLight);
+                                  : static_cast<float>(samples::ProjectionOptions{}.minCosLight);
     m_propagation =
         samples::propagateSamples(m_mesh, m_rings, m_store, sees, m_project.settings.propagation, minCosLight, job);
     if (usesMoments()) m_moments.addBorrowed(m_mesh, m_store, m_propagation, +1.0, job.threads());
@@ -639,12 +639,10 @@ ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& j
     ViewCoverage c;
     c.view = m_project.views[view].name;
     const auto gaps = fit::computeCoverage(m_mesh, m_store, camera.center(), {}, job);
-    const raster::CameraDepthMap depth(m_mesh, camera, m_project.settings.depthMapSize, job.threads());
+    const std::vector<bool> seen = raster::seenVertices(m_mesh, camera, m_project.settings.depthMapSize, job.threads());
     std::vector<float> visibleGaps;
     for (std::size_t v = 0; v < m_mesh.vertexCount(); ++v) {
-        if (std::isnan(gaps[v].gap) || !depth.visible(m_mesh.positions[v], m_mesh.normals[v])) continue;
-        const auto pix = camera.project(m_mesh.positions[v].cast<double>());
-        if (!pix || pix->x() < 0 || pix->y() < 0 || pix->x() > camera.width - 1 || pix->y() > camera.height - 1) continue;
+        if (std::isnan(gaps[v].gap) || !seen[v]) continue;
         ++c.visible;
         c.fitted += fit.state[v] == fit::VertexState::Fitted;
         c.underDetermined += fit.state[v] == fit::VertexState::UnderDetermined;

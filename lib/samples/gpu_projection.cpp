@@ -9,9 +9,8 @@ namespace relume::samples {
 
 namespace {
 
-Status allocationFailed(const Error& e) {
-    return fail("the GPU projection cannot allocate its buffers (" + e.message +
-                "); use --device cpu");
+std::unexpected<Error> allocationFailed(const Error& e) {
+    return std::unexpected(Error{"the GPU projection cannot allocate its buffers (" + e.message + "); use --device cpu"});
 }
 
 }  // namespace
@@ -45,7 +44,7 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
         if (bandRows < 1) return fail("a photo row does not fit one GPU storage block; project it on the CPU");
     }
     if (auto st = m_context->makeCurrent(); !st) return std::unexpected(st.error());
-    if (auto st = m_mesh.upload(mesh); !st) return std::unexpected(allocationFailed(st.error()).error());
+    if (auto st = m_mesh.upload(mesh); !st) return allocationFailed(st.error());
     m_lastBands = 0;
     const Eigen::Vector3f l = light.cast<float>().normalized();
     const std::size_t n = mesh.vertexCount();
@@ -55,7 +54,7 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
     const model::Camera mapCamera = raster::CameraDepthMap::mapCameraFor(camera, options.depthMapSize);
     auto cameraDepth = m_rasterizer.rasterize(raster::projectPinhole(mesh, mapCamera), m_mesh,
                                               mapCamera.width, mapCamera.height, raster::kSamplingSlack, false);
-    if (!cameraDepth) return std::unexpected(allocationFailed(cameraDepth.error()).error());
+    if (!cameraDepth) return allocationFailed(cameraDepth.error());
     job.checkCancelled();
     job.report(0.3, "shadow map on the GPU");
     const int shadowSize = options.depthMapSize;
@@ -63,12 +62,12 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
     gpu::Buffer shadowDepth(gpu::NoCreate);
     if (options.keepShadowed) {
         auto none = gpu::uploadBuffer(nullptr, 4);
-        if (!none) return std::unexpected(allocationFailed(none.error()).error());
+        if (!none) return allocationFailed(none.error());
         shadowDepth = std::move(*none);
     } else {
         auto shadow = m_rasterizer.rasterize(raster::ShadowMap::screenVertices(mesh, frame), m_mesh,
                                              shadowSize, shadowSize, raster::RasterOptions{}.edgeSlack, false);
-        if (!shadow) return std::unexpected(allocationFailed(shadow.error()).error());
+        if (!shadow) return allocationFailed(shadow.error());
         shadowDepth = std::move(shadow->depth);
     }
     job.checkCancelled();
@@ -103,14 +102,14 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
     auto pdBuffer = gpu::uploadBuffer(pd.data(), pd.size() * sizeof(double));
     auto result = gpu::Buffer::create(std::max<std::size_t>(n, 1) * 4 * sizeof(float));
     for (auto* b : {&maskBuffer, &pfBuffer, &pdBuffer, &result})
-        if (!*b) return std::unexpected(allocationFailed(b->error()).error());
+        if (!*b) return allocationFailed(b->error());
     for (int first = 0; first < photo.rows; first += bandRows) {
         const int end = std::min(photo.rows, first + bandRows), stored = std::min(photo.rows, end + 1) - first;
         auto band = gpu::uploadBuffer(photo.ptr<float>(first), static_cast<std::size_t>(stored) * rowBytes);
         pi[9] = first, pi[10] = first, pi[11] = end;
         auto piBuffer = gpu::uploadBuffer(pi.data(), pi.size() * sizeof(std::int32_t));
-        if (!band) return std::unexpected(allocationFailed(band.error()).error());
-        if (!piBuffer) return std::unexpected(allocationFailed(piBuffer.error()).error());
+        if (!band) return allocationFailed(band.error());
+        if (!piBuffer) return allocationFailed(piBuffer.error());
         m_mesh.vertices().bindStorage(0);
         cameraDepth->depth.bindStorage(2);
         shadowDepth.bindStorage(3);
