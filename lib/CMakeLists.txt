@@ -33,13 +33,13 @@ relume_module(gpu
   PRIVATE_DEPS PkgConfig::EPOXY)
 
 relume_module(raster
-  SOURCES raster/rasterizer.cpp raster/views.cpp raster/surface_hit.cpp raster/gpu_rasterizer.cpp
+  SOURCES raster/rasterizer.cpp raster/views.cpp raster/surface_hit.cpp raster/gpu_rasterizer.cpp raster/id_raster.cpp
   DEPS relume::model relume::gpu opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_calib3d)
 
 # Image-to-geometry alignment: camera from point pairs (PnP), mutual-information refinement.
 relume_module(align
-  SOURCES align/reprojection.cpp align/pnp.cpp align/occlusion.cpp align/geometric_render.cpp
+  SOURCES align/reprojection.cpp align/pnp.cpp align/occlusion.cpp align/geometric_render.cpp align/photo_texture.cpp
           align/mutual_information.cpp align/mi_refine.cpp align/overlay.cpp
   DEPS relume::raster opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_calib3d)

@@ -17,7 +17,8 @@ using nlohmann::json;
 namespace {
 
 struct AlignArgs {
-    std::string project, view, init, format, image, points, refine = "mi", render = "combined", region = "frame", overlay;
+    std::string project, view, init, format, image, points, refine = "mi", render = "combined", region = "frame", overlay,
+                against = "auto";
     std::optional<int> photo;
     std::vector<int> levels;
     bool estimateFocal = false, json = false;
@@ -64,7 +65,8 @@ json reportJson(const pipeline::AlignReport& r, const std::string& view) {
         j["refinement"] = {{"converged", m.converged}, {"message", m.message}, {"mi_before", m.miBefore},
                            {"mi_after", m.miAfter}, {"normalized_mi_after", m.normalizedMiAfter},
                            {"evaluations", m.evaluations}, {"change_px", m.changePx}, {"coverage", m.coverage},
-                           {"seconds", m.seconds}, {"levels", levels}};
+                           {"seconds", m.seconds}, {"levels", levels}, {"against", r.against}, {"device", r.device},
+                           {"reference_photos", r.referencePhotos}};
     }
     return j;
 }
@@ -80,8 +82,14 @@ void printReport(const pipeline::AlignReport& r) {
     }
     if (r.refinement) {
         const auto& m = *r.refinement;
+        if (r.against == "photos") {
+            std::cout << "compared with the aligned photos";
+            for (int id : r.referencePhotos) std::cout << " " << id;
+            std::cout << " (other views)\n";
+        }
         std::cout << std::setprecision(4) << "mutual information " << m.miBefore << " → " << m.miAfter << " nats ("
-                  << m.evaluations << " renders, " << std::setprecision(1) << m.seconds << " s)\n";
+                  << m.evaluations << " renders on the " << (r.device == "gpu" ? "GPU" : "CPU") << ", "
+                  << std::setprecision(1) << m.seconds << " s)\n";
         for (const auto& l : m.levels)
             std::cout << "  " << l.width << "×" << l.height << ": " << l.evaluations << " renders, MI "
                       << std::setprecision(4) << l.miStart << " → " << l.miEnd << std::setprecision(1) << "\n";
@@ -94,8 +102,11 @@ void printReport(const pipeline::AlignReport& r) {
 }
 
 Status runAlign(const AlignArgs& a, const GlobalOptions& g) {
+    auto device = openDevice(g);  // declared first: it outlives the session
+    if (!device) return std::unexpected(device.error());
     auto session = pipeline::Session::open(a.project);
     if (!session) return std::unexpected(session.error());
+    if (auto st = useDevice(*session, *device, g); !st) return st;
     auto view = session->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
     pipeline::AlignRequest request;
@@ -106,7 +117,8 @@ Status runAlign(const AlignArgs& a, const GlobalOptions& g) {
     if (!kind) return fail("--render: use combined, normals or occlusion");
     request.refineOptions.kind = *kind;
     request.refineOptions.region = *align::parseMiRegion(a.region);
-    if (!a.levels.empty()) request.refineOptions.levels = a.levels;
+    request.against = *pipeline::parseAlignAgainst(a.against);
+    if (!a.levels.empty()) request.levels = a.levels;
     if (!a.overlay.empty()) request.overlay = fs::path(a.overlay);
     if (!a.init.empty()) {
         auto format = initFormat(a);
@@ -151,7 +163,8 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto* c = app.add_subcommand(
         "align",
         "align a view's camera to the mesh: a start (the view's camera, --init CAM or --points PAIRS.json), then\n"
-        "mutual-information refinement of pose and focal against renders of the mesh (README \"Alignment\").\n"
+        "mutual-information refinement of pose and focal against the photos of views already aligned, or\n"
+        "renders of the mesh when there are none (README \"Alignment\").\n"
         "Examples:\n"
         "  relume align vase.relume --view front --points picks.json --overlay check.png\n"
         "  relume align vase.relume --view front --init cameras.xml --format metashape\n"
@@ -166,14 +179,20 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_flag("--estimate-focal", a->estimateFocal, "--points: estimate the focal too (≥ 6 pairs, not all on a plane)");
     c->add_option("--refine", a->refine, "mi: refine by mutual information (default); none: keep the start")
         ->check(CLI::IsMember({"mi", "none"}));
+    c->add_option("--against", a->against,
+                  "what the photo is compared with: photos (the mesh textured by a photo of each other view whose\n"
+                  "pose is aligned; sub-pixel on scene meshes whose shape barely shows in the shading), geometry\n"
+                  "(renders of the mesh, --render) or auto (default: photos when another view is aligned)")
+        ->check(CLI::IsMember({"auto", "geometry", "photos"}));
     c->add_option("--render", a->render, "geometric render compared with the photo: combined (default), normals, occlusion")
         ->check(CLI::IsMember({"combined", "normals", "occlusion"}));
     c->add_option("--region", a->region,
                   "pixels MI compares: frame (default; the whole photo, the silhouette counts: objects scanned whole),\n"
                   "footprint (around where the start camera sees the mesh: scene meshes with ragged or bloated borders)\n"
-                  "or overlap (only where the mesh covers the photo)")
+                  "or overlap (only where the mesh covers the photo); against photos always the overlap")
         ->check(CLI::IsMember({"frame", "footprint", "overlap"}));
-    c->add_option("--levels", a->levels, "image scales, longest side in pixels, coarse to fine (default 256,512,1024)")
+    c->add_option("--levels", a->levels, "image scales, longest side in pixels, coarse to fine (default 256,512,1024;\n"
+                                          "against photos 256,512)")
         ->delimiter(',');
     c->add_option("--overlay", a->overlay, "write a PNG of the mesh's edges over the photo, with the resulting camera");
     c->add_flag("--json", a->json, "machine-readable report (README \"JSON output\")");

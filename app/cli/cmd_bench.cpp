@@ -47,7 +47,7 @@ struct BenchArgs {
     std::string only, work;
     int starts = 0;
     std::vector<int> photos;
-    std::string scene, region;
+    std::string scene, region, against;
     std::vector<std::string> items;
 };
 
@@ -504,7 +504,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     }
     if (a.only.empty() || a.only == "align") {
         if (!a.json) std::cout << "== alignment (random starts refined by mutual information) ==\n";
-        AlignBenchArgs args{a.quick, a.json, a.starts, a.photos, a.scene, a.region, sharedDataFolder()};
+        AlignBenchArgs args{a.quick, a.json, a.starts, a.photos, a.scene, a.region, a.against, sharedDataFolder()};
         auto align = runAlignmentBench(args, makeJob(g));
         if (!align) return std::unexpected(align.error());
         result["align"] = *align;
@@ -569,6 +569,10 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         ->check(CLI::IsMember({"synthetic", "sceaux", "bunny", "dragon"}));
     c->add_option("--region", args->region, "align: MI region (frame, footprint, overlap; default frame for the bunny, overlap for sceaux)")
         ->check(CLI::IsMember({"frame", "footprint", "overlap"}));
+    c->add_option("--against", args->against,
+                  "align, sceaux: what each photo is compared with: geometry (renders of the mesh), photos (the\n"
+                  "mesh textured by the other photos at their reference cameras) or both (default both)")
+        ->check(CLI::IsMember({"geometry", "photos", "both"}));
     c->add_option("--work", args->work, "keep the experiments' projects in this folder");
     c->add_flag("--json", args->json, "machine-readable output");
     c->callback([args, &g, &code] { code = runCommand([&] { return runBench(*args, g); }); });

@@ -79,10 +79,15 @@ Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
     }
     if (a.scene.empty() || a.scene == "sceaux") {
         spec.refine.region = regionFor(align::MiRegion::Overlap);
-        auto real = pipeline::runSceauxAlignment(a.dataDir / "sceaux", spec, job, onTrial);
-        if (!real) return std::unexpected(real.error());
-        if (!a.json) printSummary(*real);
-        out.push_back(experimentJson(*real));
+        for (const bool photos : {false, true}) {
+            if (!a.against.empty() && a.against != "both" && (a.against == "photos") != photos) continue;
+            spec.againstAlignedPhotos = photos;
+            if (photos) spec.refine = align::miOptionsAgainstPhotos();
+            auto real = pipeline::runSceauxAlignment(a.dataDir / "sceaux", spec, job, onTrial);
+            if (!real) return std::unexpected(real.error());
+            if (!a.json) printSummary(*real);
+            out.push_back(experimentJson(*real));
+        }
     }
     return out;
 }

@@ -14,6 +14,7 @@ struct AlignBenchArgs {
     std::vector<int> photos;  // sceaux photo indices; empty: all (photo 0 with --quick)
     std::string scene;        // "synthetic" or "sceaux"; empty: both
     std::string region;       // MI region; empty: frame for the synthetic object, overlap for sceaux
+    std::string against;      // sceaux: "geometry", "photos" or "both" (empty: both)
     std::filesystem::path dataDir;
 };
 

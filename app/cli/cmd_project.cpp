@@ -77,7 +77,7 @@ Status runAddView(const AddViewArgs& a) {
     if (!view) return std::unexpected(view.error());
     if (a.camera.empty()) {
         // The pose is not known yet: say so wherever the view's camera is shown.
-        if (auto st = s->setCamera(*view, *camera, "from photo (focal: " + how + "; pose not aligned)"); !st)
+        if (auto st = s->setCamera(*view, *camera, "from photo (focal: " + how + "; " + std::string(model::kPoseNotAligned) + ")"); !st)
             return std::unexpected(st.error());
         if (!a.json)
             std::cout << "focal " << camera->fx << " px (" << how

@@ -41,11 +41,12 @@ float normalLuminance(const Eigen::Vector3f& n) {
 }  // namespace
 
 GeometricImage renderGeometric(const model::Mesh& mesh, const VertexOcclusion& occlusion,
-                               const model::Camera& camera, GeometricKind kind, int threads) {
+                               const model::Camera& camera, GeometricKind kind, int threads,
+                               const raster::IdRaster& raster) {
     model::Camera pinhole = camera;
     pinhole.dist = {0, 0, 0, 0, 0};
     const auto screen = raster::projectPinhole(mesh, pinhole);
-    const raster::DepthBuffer depth = raster::rasterize(screen, mesh.triangles, camera.width, camera.height, {true, threads});
+    const raster::DepthBuffer depth = raster.ids(mesh, screen, camera.width, camera.height, threads);
 
     const Eigen::Matrix3f R = camera.R.cast<float>();
     const Eigen::Vector3f t = camera.t.cast<float>();
@@ -60,73 +61,61 @@ GeometricImage renderGeometric(const model::Mesh& mesh, const VertexOcclusion& o
         }
     });
 
-    GeometricImage out;
-    out.value = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(0));
-    out.covered = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(0));
-    std::vector<std::size_t> coveredRows(static_cast<std::size_t>(camera.height), 0);
-    parallelRanges(static_cast<std::size_t>(camera.height), threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t y = begin; y < end; ++y) {
-            float* value = out.value.ptr<float>(static_cast<int>(y));
-            std::uint8_t* covered = out.covered.ptr<std::uint8_t>(static_cast<int>(y));
-            for (int x = 0; x < camera.width; ++x) {
-                const std::uint32_t tri = depth.triangle[y * static_cast<std::size_t>(camera.width) + x];
-                if (tri == raster::kNoTriangle) continue;
-                const auto& f = mesh.triangles[tri];
-                const raster::ScreenVertex &a = screen[f[0]], &b = screen[f[1]], &c = screen[f[2]];
-                // Screen-space barycentrics, then perspective-correct weights (w = 1/z).
-                const float px = static_cast<float>(x), py = static_cast<float>(y);
-                const float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
-                if (area == 0) continue;
-                const float la = ((b.x - px) * (c.y - py) - (c.x - px) * (b.y - py)) / area;
-                const float lb = ((c.x - px) * (a.y - py) - (a.x - px) * (c.y - py)) / area;
-                const float lc = 1 - la - lb;
-                float wa = la * a.w, wb = lb * b.w, wc = lc * c.w;
-                const float sum = wa + wb + wc;
-                if (!(sum > 0)) continue;
-                wa /= sum, wb /= sum, wc /= sum;
-                const VertexShade &sa = shade[f[0]], &sb = shade[f[1]], &sc = shade[f[2]];
-                float v = 1;
-                if (kind != GeometricKind::Occlusion) {
-                    const Eigen::Vector3f n = wa * sa.normal + wb * sb.normal + wc * sc.normal;
-                    v = n.squaredNorm() > 1e-12f ? normalLuminance(n.normalized()) : 0.5f;
-                }
-                if (kind != GeometricKind::Normals) v *= wa * sa.occlusion + wb * sb.occlusion + wc * sc.occlusion;
-                value[x] = std::clamp(v, 0.0f, 1.0f);
-                covered[x] = 1;
-                ++coveredRows[y];
-            }
+    return shadePixels(camera.width, camera.height, threads, [&](int x, int y, float& value) {
+        const std::uint32_t tri = depth.triangle[static_cast<std::size_t>(y) * camera.width + x];
+        if (tri == raster::kNoTriangle) return false;
+        const auto& f = mesh.triangles[tri];
+        const raster::ScreenVertex &a = screen[f[0]], &b = screen[f[1]], &c = screen[f[2]];
+        // Screen-space barycentrics, then perspective-correct weights (w = 1/z).
+        const float px = static_cast<float>(x), py = static_cast<float>(y);
+        const float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+        if (area == 0) return false;
+        const float la = ((b.x - px) * (c.y - py) - (c.x - px) * (b.y - py)) / area;
+        const float lb = ((c.x - px) * (a.y - py) - (a.x - px) * (c.y - py)) / area;
+        const float lc = 1 - la - lb;
+        float wa = la * a.w, wb = lb * b.w, wc = lc * c.w;
+        const float sum = wa + wb + wc;
+        if (!(sum > 0)) return false;
+        wa /= sum, wb /= sum, wc /= sum;
+        const VertexShade &sa = shade[f[0]], &sb = shade[f[1]], &sc = shade[f[2]];
+        float v = 1;
+        if (kind != GeometricKind::Occlusion) {
+            const Eigen::Vector3f n = wa * sa.normal + wb * sb.normal + wc * sc.normal;
+            v = n.squaredNorm() > 1e-12f ? normalLuminance(n.normalized()) : 0.5f;
         }
+        if (kind != GeometricKind::Normals) v *= wa * sa.occlusion + wb * sb.occlusion + wc * sc.occlusion;
+        value = std::clamp(v, 0.0f, 1.0f);
+        return true;
     });
-    std::size_t total = 0;
-    for (auto c : coveredRows) total += c;
-    out.coverage = static_cast<double>(total) / (static_cast<double>(camera.width) * camera.height);
-    return out;
 }
 
-GeometricImage renderGeometricSupersampled(const model::Mesh& mesh, const VertexOcclusion& occlusion,
-                                           const model::Camera& camera, GeometricKind kind, int factor,
-                                           int threads) {
-    if (factor <= 1) return renderGeometric(mesh, occlusion, camera, kind, threads);
-    const model::Camera fine = camera.resampled(camera.width * factor, camera.height * factor);
-    const GeometricImage big = renderGeometric(mesh, occlusion, fine, kind, threads);
+GeometricImage averagedDown(const GeometricImage& big, int width, int height) {
     cv::Mat coverage, value;
     big.covered.convertTo(coverage, CV_32F);
-    cv::resize(big.value, value, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);  // uncovered pixels are 0
-    cv::resize(coverage, coverage, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+    cv::resize(big.value, value, cv::Size(width, height), 0, 0, cv::INTER_AREA);  // uncovered pixels are 0
+    cv::resize(coverage, coverage, cv::Size(width, height), 0, 0, cv::INTER_AREA);
     GeometricImage out;
-    out.value = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(0));
-    out.covered = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(0));
+    out.value = cv::Mat(height, width, CV_32F, cv::Scalar(0));
+    out.covered = cv::Mat(height, width, CV_8U, cv::Scalar(0));
     std::size_t total = 0;
-    for (int y = 0; y < camera.height; ++y)
-        for (int x = 0; x < camera.width; ++x) {
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
             const float c = coverage.at<float>(y, x);
             if (c < 0.5f) continue;
             out.value.at<float>(y, x) = value.at<float>(y, x) / c;  // mean over the covered part
             out.covered.at<std::uint8_t>(y, x) = 1;
             ++total;
         }
-    out.coverage = static_cast<double>(total) / (static_cast<double>(camera.width) * camera.height);
+    out.coverage = static_cast<double>(total) / (static_cast<double>(width) * height);
     return out;
+}
+
+GeometricImage renderGeometricSupersampled(const model::Mesh& mesh, const VertexOcclusion& occlusion,
+                                           const model::Camera& camera, GeometricKind kind, int factor,
+                                           int threads, const raster::IdRaster& raster) {
+    if (factor <= 1) return renderGeometric(mesh, occlusion, camera, kind, threads, raster);
+    const model::Camera fine = camera.resampled(camera.width * factor, camera.height * factor);
+    return averagedDown(renderGeometric(mesh, occlusion, fine, kind, threads, raster), camera.width, camera.height);
 }
 
 }  // namespace relume::align

@@ -12,6 +12,8 @@
 #include <string_view>
 
 #include "align/occlusion.h"
+#include "base/parallel.h"
+#include "raster/id_raster.h"
 #include "model/camera.h"
 #include "model/mesh.h"
 
@@ -27,13 +29,36 @@ struct GeometricImage {
     double coverage = 0;  // share of covered pixels
 };
 
+// raster: where the mesh is rasterised (the CPU by default; the GPU's ids are the same).
 GeometricImage renderGeometric(const model::Mesh& mesh, const VertexOcclusion& occlusion,
-                               const model::Camera& camera, GeometricKind kind, int threads);
+                               const model::Camera& camera, GeometricKind kind, int threads,
+                               const raster::IdRaster& raster = raster::IdRaster());
 // The same, rendered at `factor` × the resolution and averaged down (anti-aliased): at coarse
 // scales a dense mesh's triangles are smaller than a pixel, and point samples would make the
 // comparison noisy. A pixel counts as covered when most of it is.
 GeometricImage renderGeometricSupersampled(const model::Mesh& mesh, const VertexOcclusion& occlusion,
                                            const model::Camera& camera, GeometricKind kind, int factor,
-                                           int threads);
+                                           int threads, const raster::IdRaster& raster = raster::IdRaster());
+// A render filled pixel by pixel, rows in parallel: shade(x, y, value) returns whether the mesh
+// covers pixel (x, y), and then sets its value.
+template <class Shade>
+GeometricImage shadePixels(int width, int height, int threads, const Shade& shade) {
+    GeometricImage out;
+    out.value = cv::Mat(height, width, CV_32F, cv::Scalar(0));
+    out.covered = cv::Mat(height, width, CV_8U, cv::Scalar(0));
+    parallelRanges(static_cast<std::size_t>(height), threads, [&](std::size_t begin, std::size_t end) {
+        for (int y = static_cast<int>(begin); y < static_cast<int>(end); ++y) {
+            float* value = out.value.ptr<float>(y);
+            std::uint8_t* covered = out.covered.ptr<std::uint8_t>(y);
+            for (int x = 0; x < width; ++x) covered[x] = shade(x, y, value[x]) ? 1 : 0;
+        }
+    });
+    out.coverage = static_cast<double>(cv::countNonZero(out.covered)) / (static_cast<double>(width) * height);
+    return out;
+}
+
+// A render made at a multiple of width × height, averaged down to it: a pixel is covered when
+// most of it is, and its value is the mean over its covered part.
+GeometricImage averagedDown(const GeometricImage& big, int width, int height);
 
 }  // namespace relume::align

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -24,12 +23,28 @@ int supersampleFor(const MiRefineOptions& options, const model::Camera& c) {
 
 double halfDiagonal(const model::Camera& c) { return 0.5 * std::hypot(c.width, c.height); }
 
+// What the photo is compared with: geometric renders of the mesh, or the mesh textured by the
+// aligned photos when there are any (never supersampled: their pyramid reads photos no sharper
+// than the render, which is the anti-aliasing a texture needs).
+struct Renders {
+    const model::Mesh& mesh;
+    const VertexOcclusion& occlusion;
+    const PhotoTexture* aligned;
+    GeometricKind kind;
+    const raster::IdRaster& raster;
+
+    GeometricImage operator()(const model::Camera& c, int supersample, int threads) const {
+        if (aligned) return aligned->render(mesh, c, threads, raster);
+        return renderGeometricSupersampled(mesh, occlusion, c, kind, supersample, threads, raster);
+    }
+};
+
 class NegativeMi : public cv::MinProblemSolver::Function {
 public:
-    NegativeMi(const model::Mesh& mesh, const VertexOcclusion& occlusion, const model::Camera& base,
-               MutualInformation& mi, const MiRefineOptions& options, const SceneDepth& depth, bool refineFocal, const Job& job)
-        : m_mesh(mesh), m_occlusion(occlusion), m_base(base), m_mi(mi), m_kind(options.kind),
-          m_supersample(supersampleFor(options, base)), m_depth(depth), m_refineFocal(refineFocal), m_job(job) {}
+    NegativeMi(const Renders& renders, const model::Camera& base, MutualInformation& mi,
+               const MiRefineOptions& options, const SceneDepth& depth, bool refineFocal, const Job& job)
+        : m_renders(renders), m_base(base), m_mi(mi), m_supersample(supersampleFor(options, base)), m_depth(depth),
+          m_refineFocal(refineFocal), m_job(job) {}
 
     int getDims() const override { return kParams; }
     double calc(const double* x) const override {
@@ -39,16 +54,14 @@ public:
         if (!m_refineFocal) p[6] = 0;
         const model::Camera c = perturbedCamera(m_base, p, m_base.fx, halfDiagonal(m_base), m_depth);
         ++m_evaluations;
-        return -m_mi(renderGeometricSupersampled(m_mesh, m_occlusion, c, m_kind, m_supersample, m_job.threads()));
+        return -m_mi(m_renders(c, m_supersample, m_job.threads()));
     }
     int evaluations() const { return m_evaluations; }
 
 private:
-    const model::Mesh& m_mesh;
-    const VertexOcclusion& m_occlusion;
+    const Renders& m_renders;
     model::Camera m_base;
     MutualInformation& m_mi;
-    GeometricKind m_kind;
     int m_supersample;
     SceneDepth m_depth;
     bool m_refineFocal;
@@ -71,6 +84,15 @@ std::optional<MiRegion> parseMiRegion(std::string_view s) {
     for (auto r : {MiRegion::Frame, MiRegion::Overlap, MiRegion::Footprint})
         if (s == miRegionName(r)) return r;
     return std::nullopt;
+}
+
+MiRefineOptions miOptionsAgainstPhotos() {
+    MiRefineOptions o;
+    o.levels = {256, 512};
+    o.restarts = 1;
+    o.finestRestarts = 1;
+    o.region = MiRegion::Overlap;
+    return o;
 }
 
 SceneDepth sceneDepth(const model::Mesh& mesh, const model::Camera& c) {
@@ -119,20 +141,19 @@ model::Camera perturbedCamera(const model::Camera& base, const double* x, double
 
 Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, const VertexOcclusion& occlusion,
                                                    const cv::Mat& photoGray, const model::Camera& start,
-                                                   const MiRefineOptions& options, const Job& job) {
+                                                   const MiRefineOptions& options, const Job& job,
+                                                   const PhotoTexture* aligned, const raster::IdRaster& raster) {
     const auto t0 = std::chrono::steady_clock::now();
     if (photoGray.type() != CV_8U || photoGray.cols != start.width || photoGray.rows != start.height)
         return fail("the photo is " + std::to_string(photoGray.cols) + "×" + std::to_string(photoGray.rows) +
                     " but the camera is for " + std::to_string(start.width) + "×" + std::to_string(start.height) +
                     " images");
     if (options.levels.empty()) return fail("no image scale to refine at");
-    if (occlusion.front.size() != mesh.positions.size()) return fail("the occlusion does not belong to this mesh");
+    const bool againstPhotos = aligned && !aligned->empty();
+    if (!againstPhotos && occlusion.front.size() != mesh.positions.size())
+        return fail("the occlusion does not belong to this mesh");
 
-    cv::Mat photo = photoGray;
-    if (start.hasDistortion()) {
-        const cv::Matx33d K(start.fx, 0, start.cx, 0, start.fy, start.cy, 0, 0, 1);
-        cv::undistort(photoGray, photo, K, std::vector<double>(start.dist.begin(), start.dist.end()));
-    }
+    const cv::Mat photo = undistortedPhoto(photoGray, start);
     model::Camera current = start;
     current.dist = {0, 0, 0, 0, 0};
     const SceneDepth depth = sceneDepth(mesh, current);
@@ -140,6 +161,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
         return fail("the mesh does not appear in the photo from this camera (no vertex projects into the "
                     "image); give a start camera that sees the object (--init or --points)");
 
+    const Renders renders{mesh, occlusion, againstPhotos ? aligned : nullptr, options.kind, raster};
     MiRefineResult result;
     const int longest = std::max(start.width, start.height);
     std::vector<cv::Mat> pyramid;
@@ -156,7 +178,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
     const cv::Mat& finest = pyramid.back();
     MutualInformation finestMi(finest, options.bins, options.region != MiRegion::Overlap);
     const model::Camera startFinest = current.resampled(finest.cols, finest.rows);
-    const GeometricImage startRender = renderGeometricSupersampled(mesh, occlusion, startFinest, options.kind, supersampleFor(options, startFinest), job.threads());
+    const GeometricImage startRender = renders(startFinest, supersampleFor(options, startFinest), job.threads());
     if (startRender.coverage < options.minCoverage) {
         std::ostringstream m;
         m << "the mesh covers only " << startRender.coverage * 100 << " % of the photo from this camera (at least "
@@ -182,7 +204,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
         report.height = level.rows;
         model::Camera levelCamera = current.resampled(level.cols, level.rows);
         const GeometricImage levelStart =
-            renderGeometricSupersampled(mesh, occlusion, levelCamera, options.kind, supersampleFor(options, levelCamera), job.threads());
+            renders(levelCamera, supersampleFor(options, levelCamera), job.threads());
         if (options.region == MiRegion::Footprint)
             mi.setRegion(footprint(levelStart, 1.0));
         report.miStart = mi(levelStart);
@@ -192,7 +214,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
             // Point-sampled renders are good enough to pick the basin, at a quarter of the cost.
             MiRefineOptions coarse = options;
             coarse.supersample = 1;
-            NegativeMi f(mesh, occlusion, levelCamera, mi, coarse, depth, false, job);
+            NegativeMi f(renders, levelCamera, mi, coarse, depth, false, job);
             double bestX[kParams] = {0, 0, 0, 0, 0, 0, 0};
             double gridBest = -f.calc(bestX);
             const int steps = static_cast<int>(std::floor(options.gridRangePx / options.gridStepPx));
@@ -207,8 +229,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
                 }
             report.evaluations += f.evaluations();
             levelCamera = perturbedCamera(levelCamera, bestX, levelCamera.fx, halfDiagonal(levelCamera), depth);
-            best = mi(renderGeometricSupersampled(mesh, occlusion, levelCamera, options.kind,
-                                                  supersampleFor(options, levelCamera), job.threads()));
+            best = mi(renders(levelCamera, supersampleFor(options, levelCamera), job.threads()));
         }
         double runStep = step;
         const bool finestLevel = li + 1 == pyramid.size();
@@ -216,8 +237,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
         for (int run = 0; run < runs; ++run) {
             job.report((li + (run + 0.5) / runs) / pyramid.size(),
                        "aligning at " + std::to_string(level.cols) + "×" + std::to_string(level.rows));
-            cv::Ptr<NegativeMi> f(new NegativeMi(mesh, occlusion, levelCamera, mi, options, depth,
-                                                 options.refineFocal, job));
+            cv::Ptr<NegativeMi> f(new NegativeMi(renders, levelCamera, mi, options, depth, options.refineFocal, job));
             cv::Mat initStep(1, kParams, CV_64F, cv::Scalar(runStep));
             if (!options.refineFocal) initStep.at<double>(0, 6) = 0;
             auto solver = cv::DownhillSolver::create(
@@ -248,7 +268,7 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
     }
 
     const model::Camera finalFinest = current.resampled(finest.cols, finest.rows);
-    const GeometricImage finalRender = renderGeometricSupersampled(mesh, occlusion, finalFinest, options.kind, supersampleFor(options, finalFinest), job.threads());
+    const GeometricImage finalRender = renders(finalFinest, supersampleFor(options, finalFinest), job.threads());
     result.miAfter = finestMi(finalRender);
     result.normalizedMiAfter = finestMi.photoEntropy() > 0 ? result.miAfter / finestMi.photoEntropy() : 0;
     result.coverage = finalRender.coverage;

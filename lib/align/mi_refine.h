@@ -25,6 +25,7 @@
 
 #include "align/geometric_render.h"
 #include "align/occlusion.h"
+#include "align/photo_texture.h"
 #include "base/error.h"
 #include "base/job.h"
 #include "model/camera.h"
@@ -69,6 +70,12 @@ struct MiRefineOptions {
     double minGain = 1e-4;  // nats: a smaller rise of MI is no evidence of a better camera
 };
 
+// The defaults when the photo is compared with aligned photos (photo_texture.h) instead of with
+// geometric renders: photo against photo has one sharp peak of MI, so two scales and one simplex
+// run each reach a tenth of a pixel (README "Alignment"), in a quarter of the renders; only the
+// overlap counts (pixels no aligned photo sees carry nothing to compare).
+MiRefineOptions miOptionsAgainstPhotos();
+
 struct MiLevelReport {
     int width = 0, height = 0;
     int evaluations = 0, runs = 0;
@@ -90,11 +97,18 @@ struct MiRefineResult {
 };
 
 // photoGray: the photo as taken (distorted), 8-bit grey, at the camera's full resolution.
+// `aligned`: photos of other views already aligned to the mesh; when given (and not empty) the
+// photo is compared with the mesh textured by them instead of with geometric renders
+// (options.kind and `occlusion` are then unused and may be empty; see photo_texture.h).
+// `raster`: where the renders rasterise the mesh (the CPU by default; the GPU's ids are the
+// same, so is the result).
 // Fails (no result) when the mesh does not appear in the photo from the start camera.
 Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, const VertexOcclusion& occlusion,
                                                    const cv::Mat& photoGray, const model::Camera& start,
                                                    const MiRefineOptions& options = {},
-                                                   const Job& job = Job::quiet());
+                                                   const Job& job = Job::quiet(),
+                                                   const PhotoTexture* aligned = nullptr,
+                                                   const raster::IdRaster& raster = raster::IdRaster());
 
 // Depth of the mesh in view, for the parameterisation above.
 struct SceneDepth {

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "model/camera.h"
@@ -30,6 +31,11 @@ struct View {
     std::string cameraSource = "given";
     std::optional<ColorCorrection> color;  // from a colour chart; absent: photos used as they are
 };
+
+// The words in a view's camera source while its pose is a placeholder (a camera made from a
+// photo's size and EXIF, `relume add-view --from-photo`), until `relume align` places it.
+inline constexpr std::string_view kPoseNotAligned = "pose not aligned";
+inline bool poseAligned(const View& v) { return v.cameraSource.find(kPoseNotAligned) == std::string::npos; }
 
 struct Photo {
     int id = 0;                // stable, never reused within a project

@@ -79,7 +79,8 @@ namespace {
 // Perturbs the reference `starts` times and refines each start; appends the trials.
 void runTrials(const std::string& name, const model::Mesh& mesh, const align::VertexOcclusion& occlusion,
                const cv::Mat& photo, const model::Camera& reference, const AlignExperimentSpec& spec,
-               std::mt19937& rng, AlignExperiment& out, const Job& job, const TrialCallback& onTrial) {
+               std::mt19937& rng, AlignExperiment& out, const Job& job, const TrialCallback& onTrial,
+               const align::PhotoTexture* aligned = nullptr) {
     const double distance = sceneDistance(mesh, reference);
     for (int s = 0; s < spec.starts; ++s) {
         job.checkCancelled();
@@ -88,7 +89,7 @@ void runTrials(const std::string& name, const model::Mesh& mesh, const align::Ve
         t.photo = name;
         t.start = s;
         t.startPx = align::reprojectionDistance(mesh, reference, start).mean;
-        auto r = align::refineByMutualInformation(mesh, occlusion, photo, start, spec.refine, job);
+        auto r = align::refineByMutualInformation(mesh, occlusion, photo, start, spec.refine, job, aligned);
         if (r) {
             t.converged = r->converged;
             // Judged on what the refinement produced, converged or not (a refusal keeps the start).
@@ -113,9 +114,11 @@ Expected<AlignExperiment> runSceauxAlignment(const fs::path& folder, const Align
     if (!cameras) return std::unexpected(cameras.error());
     auto loaded = io::loadMesh(folder / (spec.refinedMesh ? "scene_mesh_refine.ply" : "scene_mesh.ply"));
     if (!loaded) return std::unexpected(loaded.error());
-    const align::VertexOcclusion occlusion = align::computeOcclusion(loaded->mesh, {}, job);
+    // Compared with photos, the refinement needs no occlusion.
+    const align::VertexOcclusion occlusion =
+        spec.againstAlignedPhotos ? align::VertexOcclusion{} : align::computeOcclusion(loaded->mesh, {}, job);
     AlignExperiment out;
-    out.name = "sceaux";
+    out.name = spec.againstAlignedPhotos ? "sceaux-photos" : "sceaux";
     out.region = spec.refine.region;
     out.thresholdPx = 2;
     std::mt19937 rng(spec.seed);
@@ -129,12 +132,24 @@ Expected<AlignExperiment> runSceauxAlignment(const fs::path& folder, const Align
     if (photos.empty())
         for (int i = 0; i < static_cast<int>(cameras->size()); ++i)
             if (fs::exists(folder / "images" / photoName(i))) photos.push_back(i);
+    std::vector<int> shipped;
+    for (int i = 0; i < static_cast<int>(cameras->size()); ++i)
+        if (fs::exists(folder / "images" / photoName(i))) shipped.push_back(i);
     for (int i : photos) {
         if (i < 0 || i >= static_cast<int>(cameras->size())) return fail("no sceaux photo " + std::to_string(i));
         const std::string name = photoName(i);
         auto photo = loadAlignmentPhoto(folder / "images" / name);
         if (!photo) return std::unexpected(photo.error());
-        runTrials(name, loaded->mesh, occlusion, *photo, (*cameras)[static_cast<std::size_t>(i)], spec, rng, out, job, onTrial);
+        align::PhotoTexture aligned;
+        if (spec.againstAlignedPhotos)
+            for (int j : shipped) {
+                if (j == i) continue;
+                auto other = loadAlignmentPhoto(folder / "images" / photoName(j));
+                if (!other) return std::unexpected(other.error());
+                aligned.add(loaded->mesh, (*cameras)[static_cast<std::size_t>(j)], *other, job.threads());
+            }
+        runTrials(name, loaded->mesh, occlusion, *photo, (*cameras)[static_cast<std::size_t>(i)], spec, rng, out, job,
+                  onTrial, &aligned);
     }
     out.summarise();
     return out;

@@ -23,6 +23,9 @@ struct AlignExperimentSpec {
     CameraPerturbation perturbation;
     align::MiRefineOptions refine;
     bool refinedMesh = true;  // sceaux: the 87,685-vertex mesh (else the 7,378-vertex one)
+    // sceaux: compare each photo with the mesh textured by the other photos at their reference
+    // cameras (a project whose other views are aligned) instead of with geometric renders.
+    bool againstAlignedPhotos = false;
     int syntheticWidth = 1280, syntheticHeight = 960;
 };
 

@@ -558,8 +558,11 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!renderer) return std::unexpected(renderer.error());
     auto scorer = suggest::GpuScorer::create(context);
     if (!scorer) return std::unexpected(scorer.error());
+    auto idRaster = raster::IdRaster::onGpu(context);
+    if (!idRaster) return std::unexpected(idRaster.error());
     m_gpuRenderer.emplace(std::move(*renderer));
     m_gpuScorer.emplace(std::move(*scorer));
+    m_idRaster = std::move(*idRaster);
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
     m_gpuProjector.emplace(std::move(*projector));

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "align/mi_refine.h"
@@ -100,6 +101,15 @@ struct ViewCoverage {
 // Sets enough and verdict from the counts and gaps.
 void judgeCoverage(ViewCoverage& c);
 
+// What the refinement compares the photo with (README "Alignment"):
+//   geometry: geometric renders of the mesh (refineOptions.kind);
+//   photos:   the mesh textured by a photo of each other view whose pose is known well (not a
+//             placeholder from a photo alone, not only the rough start of point pairs);
+//   auto:     photos when another view is aligned and has a photo, else geometry.
+enum class AlignAgainst { Auto, Geometry, Photos };
+const char* alignAgainstName(AlignAgainst a);  // "auto" | "geometry" | "photos"
+std::optional<AlignAgainst> parseAlignAgainst(std::string_view s);
+
 // One alignment of a view's camera to the mesh (README "Alignment"): a start (the view's camera,
 // a given camera, or point pairs solved by PnP), then optionally the MI refinement.
 struct AlignRequest {
@@ -108,7 +118,11 @@ struct AlignRequest {
     std::optional<io::PointPairsFile> pairs;  // or from these picked pairs
     bool estimateFocal = false;            // pairs: estimate the focal (else the view's, or the file's)
     bool refine = true;                    // mutual-information refinement
+    AlignAgainst against = AlignAgainst::Auto;
+    // Geometry: the whole search (kind, region, levels ...). Photos: the search is
+    // align::miOptionsAgainstPhotos(), with `levels` when given.
     align::MiRefineOptions refineOptions;
+    std::optional<std::vector<int>> levels;  // image scales; default: the comparison's own
     std::optional<std::filesystem::path> overlay;  // PNG: mesh edges over the photo, final camera
 };
 
@@ -118,6 +132,9 @@ struct AlignReport {
     model::Camera start, result;           // result: what the view has now
     std::optional<align::PnpResult> pnp;
     std::optional<align::MiRefineResult> refinement;
+    std::string against;                   // the refinement's comparison: "geometry" | "photos"
+    std::vector<int> referencePhotos;      // photos: the ids of the aligned photos compared with
+    std::string device = "cpu";            // where the refinement's renders were rasterised: "gpu" | "cpu"
     double startChangePx = 0;              // start vs the view's previous camera, mean vertex distance
     double totalChangePx = 0;              // result vs the previous camera
     bool saved = false;                    // false: not converged, the view kept its camera
@@ -283,6 +300,7 @@ private:
     std::optional<samples::GpuProjector> m_gpuProjector;
     mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident
     std::optional<suggest::GpuScorer> m_gpuScorer;
+    raster::IdRaster m_idRaster;  // the alignment's renders: the GPU after useGpu, else the CPU
     fit::GpuFitOptions m_gpuOptions;
     // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);

@@ -9,6 +9,53 @@
 
 namespace relume::pipeline {
 
+const char* alignAgainstName(AlignAgainst a) {
+    switch (a) {
+        case AlignAgainst::Auto: return "auto";
+        case AlignAgainst::Geometry: return "geometry";
+        case AlignAgainst::Photos: return "photos";
+    }
+    return "?";
+}
+
+std::optional<AlignAgainst> parseAlignAgainst(std::string_view s) {
+    for (auto a : {AlignAgainst::Auto, AlignAgainst::Geometry, AlignAgainst::Photos})
+        if (s == alignAgainstName(a)) return a;
+    return std::nullopt;
+}
+
+namespace {
+
+// Camera sources written here (model::View::cameraSource).
+constexpr std::string_view kPnpSource = "points (PnP)", kMiRefinedSource = "mi refined";
+
+// Whether a view's camera is good enough for other views to be aligned to its photos: a pose
+// that is known (not a placeholder from a photo alone) and not only the rough start of picked
+// point pairs (a few pixels off; aligned to it, the other view would inherit the error).
+bool lendsPhotos(const model::View& v) {
+    if (!model::poseAligned(v)) return false;
+    return !v.cameraSource.starts_with(kPnpSource) || v.cameraSource.find(kMiRefinedSource) != std::string::npos;
+}
+
+// The photo of view `w` to texture the mesh with when aligning `photo`: the one lit most like it
+// (shading that differs between the two photos weakens their mutual information), else the
+// view's first.
+const model::Photo* referencePhoto(const model::Project& project, int w, const model::Photo& photo) {
+    const model::Photo* best = nullptr;
+    double bestCos = -2;
+    for (const auto& p : project.photos) {
+        if (p.view != w || p.role == model::PhotoRole::Skipped) continue;
+        if (!best) best = &p;
+        if (p.light && photo.light && p.light->dot(*photo.light) > bestCos) {
+            bestCos = p.light->dot(*photo.light);
+            best = &p;
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
 Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, const Job& job) {
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size())
         return fail("no view " + std::to_string(view));
@@ -64,20 +111,45 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
     report.result = report.start;
     report.startChangePx = align::reprojectionDistance(m_mesh, v.camera, report.start).mean;
 
-    std::string source = report.startFrom == "init" ? "given (align --init)" : report.startFrom == "points" ? "points (PnP)" : v.cameraSource;
+    std::string source = report.startFrom == "init"     ? "given (align --init)"
+                         : report.startFrom == "points" ? std::string(kPnpSource)
+                                                        : v.cameraSource;
     bool changed = report.startFrom != "view";
     if (request.refine) {
         auto gray = loadAlignmentPhoto(photoPath(*photo));
         if (!gray) return std::unexpected(gray.error());
         if (gray->cols != v.camera.width || gray->rows != v.camera.height)
             return fail("photo " + std::to_string(photo->id) + " is not the view's image size");
-        const align::VertexOcclusion occlusion = align::computeOcclusion(m_mesh, {}, job);
-        auto refined = align::refineByMutualInformation(m_mesh, occlusion, *gray, report.start, request.refineOptions, job);
+        // The other views whose pose is aligned lend their photos, unless geometry is asked for.
+        align::PhotoTexture aligned;
+        if (request.against != AlignAgainst::Geometry)
+            for (int w = 0; w < static_cast<int>(m_project.views.size()); ++w) {
+                const model::View& other = m_project.views[static_cast<std::size_t>(w)];
+                if (w == view || !lendsPhotos(other)) continue;
+                const model::Photo* p = referencePhoto(m_project, w, *photo);
+                if (!p) continue;
+                auto otherGray = loadAlignmentPhoto(photoPath(*p));
+                if (!otherGray) return std::unexpected(otherGray.error());
+                if (otherGray->cols != other.camera.width || otherGray->rows != other.camera.height) continue;
+                aligned.add(m_mesh, other.camera, *otherGray, job.threads());
+                report.referencePhotos.push_back(p->id);
+            }
+        if (request.against == AlignAgainst::Photos && aligned.empty())
+            return fail("no other view is aligned and has a photo to compare with; align one first, or use "
+                        "--against geometry");
+        align::MiRefineOptions options = aligned.empty() ? request.refineOptions : align::miOptionsAgainstPhotos();
+        if (request.levels) options.levels = *request.levels;
+        report.against = aligned.empty() ? "geometry" : "photos";
+        const align::VertexOcclusion occlusion =
+            aligned.empty() ? align::computeOcclusion(m_mesh, {}, job) : align::VertexOcclusion{};
+        auto refined = align::refineByMutualInformation(m_mesh, occlusion, *gray, report.start, options, job,
+                                                        aligned.empty() ? nullptr : &aligned, m_idRaster);
+        report.device = m_idRaster.gpu() ? "gpu" : "cpu";
         if (!refined) return std::unexpected(refined.error());
         report.refinement = *refined;
         if (refined->converged) {
             report.result = refined->camera;
-            source = source == "given" ? "mi refined" : source + ", mi refined";
+            source = source == "given" ? std::string(kMiRefinedSource) : source + ", " + std::string(kMiRefinedSource);
             changed = true;
         } else {
             report.result = v.camera;  // the project keeps its last good camera

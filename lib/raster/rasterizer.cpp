@@ -37,9 +37,12 @@ void rasterizeBand(const std::vector<ScreenVertex>& v, const std::vector<model::
         const float abx = b.x - a.x, aby = b.y - a.y, acx = c.x - a.x, acy = c.y - a.y;
         // The slack in pixels as a barycentric weight: about slack / (the triangle's smallest
         // altitude), at least the 1e-5 that rounding needs.
-        const float longest = std::sqrt(std::max({abx * abx + aby * aby, acx * acx + acy * acy,
-                                                  (c.x - b.x) * (c.x - b.x) + (c.y - b.y) * (c.y - b.y)}));
-        const float eps = slack > 1e-5f ? -std::max(1e-5f, slack * longest / std::abs(area)) : -1e-5f;
+        float eps = -1e-5f;
+        if (slack > 1e-5f) {
+            const float longest = std::sqrt(std::max({abx * abx + aby * aby, acx * acx + acy * acy,
+                                                      (c.x - b.x) * (c.x - b.x) + (c.y - b.y) * (c.y - b.y)}));
+            eps = -std::max(1e-5f, slack * longest / std::abs(area));
+        }
         for (int y = y0; y <= y1; ++y) {
             const float dy = static_cast<float>(y) - a.y;
             float* row = &out.w[static_cast<std::size_t>(y) * width];

@@ -22,14 +22,14 @@ std::vector<Eigen::Vector2f> undistortedPixels(const model::Camera& camera) {
     return out;
 }
 
-SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack)
+SurfaceCaster::SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack,
+                             const IdRaster& raster)
     : m_mesh(mesh), m_camera(camera) {
     m_Rt = camera.R.transpose().cast<float>();
     m_center = camera.center().cast<float>();
     model::Camera pinhole = camera;
     pinhole.dist = {0, 0, 0, 0, 0};
-    m_ids = rasterize(projectPinhole(mesh, pinhole), mesh.triangles, camera.width, camera.height,
-                      {true, threads, edgeSlack});
+    m_ids = raster.ids(mesh, projectPinhole(mesh, pinhole), camera.width, camera.height, threads, edgeSlack);
     m_undistorted = undistortedPixels(camera);
 }
 

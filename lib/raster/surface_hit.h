@@ -10,6 +10,7 @@
 
 #include "model/camera.h"
 #include "model/mesh.h"
+#include "raster/id_raster.h"
 #include "raster/rasterizer.h"
 
 namespace relume::raster {
@@ -26,8 +27,10 @@ std::vector<Eigen::Vector2f> undistortedPixels(const model::Camera& camera);
 
 class SurfaceCaster {
 public:
-    // edgeSlack: RasterOptions::edgeSlack (renders of fitted models take kSamplingSlack).
-    SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack = 1e-5f);
+    // edgeSlack: RasterOptions::edgeSlack (renders of fitted models take kSamplingSlack);
+    // raster: where the triangle ids are rasterised (the CPU by default).
+    SurfaceCaster(const model::Mesh& mesh, const model::Camera& camera, int threads, float edgeSlack = 1e-5f,
+                  const IdRaster& raster = IdRaster());
 
     // Pixel (x, y) of the camera's (distorted) image.
     std::optional<SurfaceHit> hit(int x, int y) const;

@@ -138,7 +138,9 @@ TEST(CliAlign, AViewFromAPhotoAloneIsPlacedByPointPairs) {
     for (std::size_t i = 0; i < p.mesh.positions.size() && pairs.pairs.size() < 10; i += p.mesh.positions.size() / 10)
         pairs.pairs.push_back({*p.truth.project(p.mesh.positions[i].cast<double>()), std::nullopt, i});
     ASSERT_TRUE(io::writePointPairs(p.dir / "pairs.json", pairs));
-    auto r = runRelume({"align", project, "--view", "bare", "--points", (p.dir / "pairs.json").string(), "--estimate-focal"});
+    // The other view's camera is the perturbed start, so its photo must not be the reference.
+    auto r = runRelume({"align", project, "--view", "bare", "--points", (p.dir / "pairs.json").string(), "--estimate-focal",
+                        "--against", "geometry"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const auto j = json::parse(test::readText(p.project / "project.json"));
     auto camera = io::cameraFromJson(j["views"][1]["camera"]);
@@ -182,4 +184,48 @@ TEST(CliAlign, APhotoThatMatchesNothingIsNotConvergedAndKeepsTheCamera) {
     const int blankId = info["photos"][1]["id"];
     expectRefusedAndUnchanged(p, {"align", p.project.string(), "--view", "front", "--photo", std::to_string(blankId), "--levels", "120,240"},
                               "not converged");
+}
+
+// Real photos of a facade: a view whose camera is photo 00003's photogrammetric camera perturbed
+// as in the issue, beside two views at their photogrammetric cameras (00002, 00004). By default
+// the view is refined against the other views' photos and comes back within the issue's 2 px.
+TEST(CliAlign, AgainstTheOtherViewsPhotosARealViewComesBackWithinTwoPixels) {
+    test::TempDir dir("relume-cli-align-sceaux");
+    const fs::path project = dir / "sceaux.relume";
+    const fs::path meshFile = test::dataPath("sceaux/scene_mesh_refine.ply");
+    auto loaded = io::loadMesh(meshFile);
+    ASSERT_TRUE(loaded);
+    ASSERT_EQ(runRelume({"new", project.string(), "--mesh", meshFile.string()}).exitCode, 0);
+    const model::Camera truth = test::sceauxCamera(3);
+    std::mt19937 rng(8);
+    const model::Camera start = pipeline::perturbCamera(truth, {}, pipeline::sceneDistance(loaded->mesh, truth), rng);
+    auto addView = [&](const std::string& name, const model::Camera& camera, const std::string& image) {
+        ASSERT_TRUE(io::writeCameraFile(dir / (name + ".json"), camera));
+        ASSERT_EQ(runRelume({"add-view", project.string(), "--camera", (dir / (name + ".json")).string(), "--name", name}).exitCode, 0);
+        auto added = runRelume({"add-photo", project.string(), "--view", name, "--light", "0,0,1",
+                                test::dataPath("sceaux/images/" + image).string()});
+        ASSERT_EQ(added.exitCode, 0) << added.err;
+    };
+    addView("two", test::sceauxCamera(2), "00002.jpg");
+    addView("three", start, "00003.jpg");
+    addView("four", test::sceauxCamera(4), "00004.jpg");
+    const double before = align::reprojectionDistance(loaded->mesh, truth, start).mean;
+    ASSERT_GT(before, 20);
+
+    auto r = runRelume({"align", project.string(), "--view", "three", "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = json::parse(r.out);
+    EXPECT_EQ(j["refinement"]["against"], "photos");
+    EXPECT_EQ(j["refinement"]["reference_photos"], json::array({1, 3}));  // the photos of views two and four
+    EXPECT_EQ(j["refinement"]["levels"].size(), 2u);
+    EXPECT_TRUE(j["refinement"]["converged"].get<bool>());
+    auto camera = io::cameraFromJson(json::parse(test::readText(project / "project.json"))["views"][1]["camera"]);
+    ASSERT_TRUE(camera);
+    EXPECT_LT(align::reprojectionDistance(loaded->mesh, truth, *camera).mean, 2.0) << "from " << before << " px";
+}
+
+TEST(CliAlign, AgainstPhotosWithoutAnotherAlignedViewIsRefused) {
+    BunnyAlignProject p;
+    expectRefusedAndUnchanged(p, {"align", p.project.string(), "--view", "front", "--against", "photos"},
+                              "no other view is aligned");
 }

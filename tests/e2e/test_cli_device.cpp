@@ -140,3 +140,24 @@ TEST(CliDevice, ScaleBenchChunksTheGpuRefitAndAgreesWithTheCpu) {
     EXPECT_EQ(refused.exitCode, 1);
     EXPECT_NE(refused.err.find("needs a GPU"), std::string::npos) << refused.err;
 }
+
+// The alignment's renders rasterise on the GPU with --device gpu and give the CPU's refinement.
+TEST(CliDevice, AlignOnTheGpuGivesTheCpusCamera) {
+    DeviceProject p;
+    const fs::path twin = p.dir / "twin.relume";
+    fs::copy(p.project, twin, fs::copy_options::recursive);
+    // Started from the true camera the refinement may find nothing better (exit 1): the report is
+    // printed either way, and both devices must agree on it.
+    auto align = [](const fs::path& project, const char* device) {
+        const auto r = runRelume({"align", project.string(), "--view", "0", "--against", "geometry", "--levels",
+                                  "80,160", "--device", device, "--json"});
+        EXPECT_LE(r.exitCode, 1) << r.err;
+        return nlohmann::json::parse(r.out);
+    };
+    const auto gpu = align(p.project, "gpu"), cpu = align(twin, "cpu");
+    EXPECT_EQ(gpu["refinement"]["device"], "gpu");
+    EXPECT_EQ(cpu["refinement"]["device"], "cpu");
+    EXPECT_EQ(gpu["refinement"]["evaluations"], cpu["refinement"]["evaluations"]);
+    EXPECT_NEAR(gpu["refinement"]["mi_after"].get<double>(), cpu["refinement"]["mi_after"].get<double>(), 1e-9);
+    EXPECT_NEAR(gpu["camera"]["fx"].get<double>(), cpu["camera"]["fx"].get<double>(), 1e-9 * cpu["camera"]["fx"].get<double>());
+}
