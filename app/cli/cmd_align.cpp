@@ -65,7 +65,7 @@ json reportJson(const pipeline::AlignReport& r, const std::string& view) {
         j["refinement"] = {{"converged", m.converged}, {"message", m.message}, {"mi_before", m.miBefore},
                            {"mi_after", m.miAfter}, {"normalized_mi_after", m.normalizedMiAfter},
                            {"evaluations", m.evaluations}, {"change_px", m.changePx}, {"coverage", m.coverage},
-                           {"seconds", m.seconds}, {"levels", levels}, {"against", r.against}, {"device", r.device},
+                           {"seconds", m.seconds}, {"levels", levels}, {"against", r.against}, {"device", r.device}, {"notes", r.notes},
                            {"reference_photos", r.referencePhotos}};
     }
     return j;
@@ -82,6 +82,7 @@ void printReport(const pipeline::AlignReport& r) {
     }
     if (r.refinement) {
         const auto& m = *r.refinement;
+        for (const auto& n : r.notes) std::cout << "note: " << n << "\n";
         if (r.against == "photos") {
             std::cout << "compared with the aligned photos";
             for (int id : r.referencePhotos) std::cout << " " << id;

@@ -106,4 +106,14 @@ GeometricImage PhotoTexture::render(const model::Mesh& mesh, const model::Camera
     });
 }
 
+double PhotoTexture::texturedShare(const model::Mesh& mesh, const model::Camera& camera, int threads) const {
+    model::Camera pinhole = camera;
+    pinhole.dist = {0, 0, 0, 0, 0};
+    const raster::DepthBuffer seen =
+        raster::rasterize(raster::projectPinhole(mesh, pinhole), mesh.triangles, camera.width, camera.height, {false, threads});
+    const auto onMesh = std::count_if(seen.w.begin(), seen.w.end(), [](float w) { return std::isfinite(w); });
+    if (onMesh == 0) return 0;
+    return render(mesh, camera, threads).coverage * camera.width * camera.height / static_cast<double>(onMesh);
+}
+
 }  // namespace relume::align

@@ -40,6 +40,10 @@ public:
     GeometricImage render(const model::Mesh& mesh, const model::Camera& camera, int threads,
                           const raster::IdRaster& raster = raster::IdRaster()) const;
 
+    // The share of the mesh's pixels seen from `camera` that the photos texture: how much of what
+    // this camera sees the aligned photos can compare (0 when the mesh is not in view).
+    double texturedShare(const model::Mesh& mesh, const model::Camera& camera, int threads) const;
+
 private:
     struct Level {
         model::Camera camera;  // pinhole, at this level's resolution

@@ -135,6 +135,7 @@ struct AlignReport {
     std::string against;                   // the refinement's comparison: "geometry" | "photos"
     std::vector<int> referencePhotos;      // photos: the ids of the aligned photos compared with
     std::string device = "cpu";            // where the refinement's renders were rasterised: "gpu" | "cpu"
+    std::vector<std::string> notes;        // e.g. why auto compared with geometry after all
     double startChangePx = 0;              // start vs the view's previous camera, mean vertex distance
     double totalChangePx = 0;              // result vs the previous camera
     bool saved = false;                    // false: not converged, the view kept its camera

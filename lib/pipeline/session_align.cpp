@@ -1,4 +1,7 @@
 // Session::alignView: the view's camera from a start and the mutual-information refinement.
+#include <cmath>
+#include <sstream>
+
 #include "align/occlusion.h"
 #include "align/overlay.h"
 #include "align/reprojection.h"
@@ -25,6 +28,10 @@ std::optional<AlignAgainst> parseAlignAgainst(std::string_view s) {
 }
 
 namespace {
+
+// Below this share of the view's mesh pixels textured by the other views' photos, their MI is
+// measured on too few pixels to be trusted (and cannot see most of the view's misalignment).
+constexpr double kMinTexturedShare = 0.3;
 
 // Camera sources written here (model::View::cameraSource).
 constexpr std::string_view kPnpSource = "points (PnP)", kMiRefinedSource = "mi refined";
@@ -137,6 +144,22 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
         if (request.against == AlignAgainst::Photos && aligned.empty())
             return fail("no other view is aligned and has a photo to compare with; align one first, or use "
                         "--against geometry");
+        // Photos that see little of what this view sees cannot place it: geometry instead (auto).
+        if (!aligned.empty()) {
+            const double scale = std::min(1.0, 256.0 / std::max(report.start.width, report.start.height));
+            const model::Camera probe = report.start.resampled(std::max(8, static_cast<int>(report.start.width * scale)),
+                                                               std::max(8, static_cast<int>(report.start.height * scale)));
+            const double share = aligned.texturedShare(m_mesh, probe, job.threads());
+            if (share < kMinTexturedShare) {
+                std::ostringstream m;
+                m << "the other views' photos see only " << std::lround(share * 100) << " % of what this view sees "
+                  << "(at least " << std::lround(kMinTexturedShare * 100) << " % needed)";
+                if (request.against == AlignAgainst::Photos) return fail(m.str() + "; use --against geometry");
+                report.notes.push_back(m.str() + ": compared with renders of the mesh instead");
+                aligned = align::PhotoTexture();
+                report.referencePhotos.clear();
+            }
+        }
         align::MiRefineOptions options = aligned.empty() ? request.refineOptions : align::miOptionsAgainstPhotos();
         if (request.levels) options.levels = *request.levels;
         report.against = aligned.empty() ? "geometry" : "photos";

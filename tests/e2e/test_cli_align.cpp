@@ -229,3 +229,27 @@ TEST(CliAlign, AgainstPhotosWithoutAnotherAlignedViewIsRefused) {
     expectRefusedAndUnchanged(p, {"align", p.project.string(), "--view", "front", "--against", "photos"},
                               "no other view is aligned");
 }
+
+// A second view that sees the other side of the bunny lends a photo that textures little of the
+// front: auto compares with the mesh's renders instead and says so; --against photos refuses.
+TEST(CliAlign, PhotosThatSeeLittleOfTheViewAreNotUsed) {
+    BunnyAlignProject p;
+    const Eigen::Vector3d centre = model::bounds(p.mesh).center().cast<double>();
+    const Eigen::Matrix3d turn(Eigen::AngleAxisd(M_PI, p.truth.R.row(1).transpose()));
+    model::Camera back = p.truth;
+    back.R = p.truth.R * turn.transpose();
+    back.t = -back.R * (centre + turn * (p.truth.center() - centre));
+    ASSERT_TRUE(io::writeCameraFile(p.dir / "back.json", back));
+    ASSERT_EQ(runRelume({"add-view", p.project.string(), "--camera", (p.dir / "back.json").string(), "--name", "back"}).exitCode, 0);
+    ASSERT_EQ(runRelume({"add-photo", p.project.string(), "--view", "back", "--light", "0,0,1", p.photo.string()}).exitCode, 0);
+
+    expectRefusedAndUnchanged(p, {"align", p.project.string(), "--view", "front", "--against", "photos"},
+                              "see only");
+    auto r = runRelume({"align", p.project.string(), "--view", "front", "--levels", "120,240,480", "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = json::parse(r.out);
+    EXPECT_EQ(j["refinement"]["against"], "geometry");
+    ASSERT_EQ(j["refinement"]["notes"].size(), 1u);
+    EXPECT_NE(j["refinement"]["notes"][0].get<std::string>().find("renders of the mesh instead"), std::string::npos);
+    EXPECT_LT(p.errorPx(), 1.5);
+}
