@@ -10,11 +10,11 @@ relume_module(model
 
 relume_module(io
   SOURCES io/atomic_file.cpp io/camera_json.cpp io/image_io.cpp io/lp_file.cpp io/mesh_io.cpp
-          io/ply_export.cpp io/project_file.cpp io/camera_formats.cpp io/camera_format_meshlab.cpp
+          io/ply_export.cpp io/gltf_export.cpp io/project_file.cpp io/camera_formats.cpp io/camera_format_meshlab.cpp
           io/camera_format_colmap.cpp io/camera_format_metashape.cpp io/exif_focal.cpp io/point_pairs.cpp
   DEPS relume::model nlohmann_json::nlohmann_json opencv_core
   PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
-               PkgConfig::LIBXML2)
+               PkgConfig::LIBXML2 TinyGLTF::TinyGLTF)
 
 # GPU plumbing: contexts, GL objects, the embedded shaders. Knows no domain types.
 file(GLOB RELUME_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.comp ${PROJECT_SOURCE_DIR}/shaders/*.glsl

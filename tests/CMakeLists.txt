@@ -31,7 +31,7 @@ gtest_discover_tests(test_accuracy PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 
 # The CLI end to end: its exit codes, messages, --json documents and files.
 add_executable(test_cli e2e/test_cli.cpp)
-target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings)
+target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings TinyGLTF::TinyGLTF)
 target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
 add_dependencies(test_cli relume)
 gtest_discover_tests(test_cli PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)

@@ -42,7 +42,7 @@ struct CoverageArgs {
     bool json = false;
 };
 struct ExportArgs {
-    std::string project, ply;
+    std::string project, ply, gltf;
     bool json = false;
 };
 
@@ -242,16 +242,24 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
 }
 
 Status runExport(const ExportArgs& a, const GlobalOptions& g) {
+    if (a.ply.empty() && a.gltf.empty()) return fail("give --ply F.ply, --gltf F.glb (or .gltf), or both");
     auto opened = openProject(a.project, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
     auto fit = s->fit(makeJob(g));
     if (!fit) return std::unexpected(fit.error());
-    if (auto st = pipeline::exportPly(*s, *fit, a.ply); !st) return st;
-    if (a.json) printJson({{"ply", a.ply}, {"vertices", s->mesh().vertexCount()},
-                           {"model", std::string(model::modelName(fit->model))}});
-    else std::cout << "wrote " << a.ply << " (" << s->mesh().vertexCount() << " vertices, model "
-                   << model::modelName(fit->model) << ")\n";
+    using pipeline::ExportFormat;
+    for (const auto& [file, format] : {std::pair{a.ply, ExportFormat::Ply}, std::pair{a.gltf, ExportFormat::Gltf}}) {
+        if (file.empty()) continue;
+        if (auto st = pipeline::exportModel(*s, *fit, file, format); !st) return st;
+        if (!a.json)
+            std::cout << "wrote " << file << " (" << s->mesh().vertexCount() << " vertices, model "
+                      << model::modelName(fit->model) << ")\n";
+    }
+    auto pathOrNull = [](const std::string& f) { return f.empty() ? json(nullptr) : json(f); };
+    if (a.json)
+        printJson({{"ply", pathOrNull(a.ply)}, {"gltf", pathOrNull(a.gltf)}, {"vertices", s->mesh().vertexCount()},
+                   {"model", std::string(model::modelName(fit->model))}});
     return {};
 }
 
@@ -304,9 +312,14 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cVal->callback([valArgs, &g, &code] { code = runCommand([&] { return runValidate(*valArgs, g); }); });
 
     auto expArgs = std::make_shared<ExportArgs>();
-    auto* cExp = app.add_subcommand("export", "write the fitted model as binary PLY with per-vertex coefficients");
+    auto* cExp = app.add_subcommand(
+        "export",
+        "write the fitted model with per-vertex coefficients as binary PLY and/or glTF (README \"PLY output\",\n"
+        "\"glTF output\"). Example:\n"
+        "  relume export vase.relume --ply vase.ply --gltf vase.glb");
     cExp->add_option("project", expArgs->project, "project folder")->required();
-    cExp->add_option("--ply", expArgs->ply, "output PLY")->required();
+    cExp->add_option("--ply", expArgs->ply, "output PLY");
+    cExp->add_option("--gltf", expArgs->gltf, "output glTF 2.0: binary for a .glb name, else .gltf with the data embedded");
     cExp->add_flag("--json", expArgs->json, "machine-readable output");
     cExp->callback([expArgs, &g, &code] { code = runCommand([&] { return runExport(*expArgs, g); }); });
 

@@ -100,7 +100,7 @@ Expected<DemoReport> runDemo(const DemoOptions& options, const Job& job) {
     if (!validation) return std::unexpected(validation.error());
     report.validation = std::move(*validation);
     report.ply = options.out / (report.project.stem().string() + ".ply");
-    if (auto st = exportPly(*session, *fitted, report.ply); !st) return std::unexpected(st.error());
+    if (auto st = exportModel(*session, *fitted, report.ply, ExportFormat::Ply); !st) return std::unexpected(st.error());
     if (auto st = renderShowcase(*session, *fitted, options.out / "renders", report, job); !st)
         return std::unexpected(st.error());
     return report;

@@ -1,15 +1,17 @@
 #include "pipeline/model_export.h"
 
+#include "io/gltf_export.h"
 #include "io/ply_export.h"
 
 namespace relume::pipeline {
 
-Status exportPly(const Session& session, const fit::FitResult& fit, const std::filesystem::path& path) {
+Status exportModel(const Session& session, const fit::FitResult& fit, const std::filesystem::path& path,
+                   ExportFormat format) {
     std::vector<std::uint8_t> state(fit.state.size());
     for (std::size_t i = 0; i < state.size(); ++i) state[i] = static_cast<std::uint8_t>(fit.state[i]);
     io::PlyModel data{session.mesh(), fit.model, fit.domain, fit.coefficients, state, fit.sampleCount,
                       {"project " + session.project().name}, &fit.borrowed};
-    return io::writeModelPly(path, data);
+    return format == ExportFormat::Ply ? io::writeModelPly(path, data) : io::writeModelGltf(path, data);
 }
 
 }  // namespace relume::pipeline

@@ -1,5 +1,5 @@
 #pragma once
-// Writing the fitted model out of a session (README "PLY output").
+// Writing the fitted model out of a session (README "PLY output", "glTF output").
 #include <filesystem>
 
 #include "base/error.h"
@@ -8,7 +8,10 @@
 
 namespace relume::pipeline {
 
-// Binary PLY with the project's model, coefficients, per-vertex state and sample counts.
-Status exportPly(const Session& session, const fit::FitResult& fit, const std::filesystem::path& path);
+enum class ExportFormat { Ply, Gltf };  // Gltf: binary when the path ends in .glb
+
+// The project's model, coefficients, per-vertex state and sample counts, as binary PLY or glTF.
+Status exportModel(const Session& session, const fit::FitResult& fit, const std::filesystem::path& path,
+                   ExportFormat format);
 
 }  // namespace relume::pipeline

@@ -6,7 +6,9 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <cstring>
 #include <sstream>
+#include <tiny_gltf.h>
 
 #include "io/mesh_io.h"
 #include "io/ply_export.h"
@@ -125,6 +127,47 @@ TEST(Cli, FullSessionWithJson) {
     OpenMesh::TriMesh_ArrayKernelT<> om;  // a generic PLY reader takes it
     ASSERT_TRUE(OpenMesh::IO::read_mesh(om, ply.string()));
     EXPECT_EQ(om.n_vertices(), 2562u);
+
+    // The same model as binary glTF, read back by tinygltf: the PLY's coefficients in the custom
+    // attributes, four floats each, the model named in the asset's extras.
+    const fs::path glb = a.dir / "full.glb";
+    auto gltfExported = relumeJson({"export", p, "--gltf", glb.string(), "--json"});
+    EXPECT_TRUE(gltfExported["ply"].is_null());
+    EXPECT_EQ(gltfExported["gltf"], glb.string());
+    tinygltf::Model gltf;
+    std::string gltfError, gltfWarning;
+    ASSERT_TRUE(tinygltf::TinyGLTF().LoadBinaryFromFile(&gltf, &gltfError, &gltfWarning, glb.string())) << gltfError;
+    ASSERT_EQ(gltf.meshes.size(), 1u);
+    const auto& primitive = gltf.meshes[0].primitives.at(0);
+    for (const char* name : {"POSITION", "NORMAL", "COLOR_0", "_RELUME_COEFFS_0", "_RELUME_COEFFS_2", "_RELUME_STATE",
+                             "_RELUME_SAMPLES", "_RELUME_BORROWED"})
+        EXPECT_TRUE(primitive.attributes.count(name)) << name;
+    EXPECT_FALSE(primitive.attributes.count("_RELUME_COEFFS_3"));  // 12 floats: three VEC4s
+    EXPECT_FALSE(primitive.attributes.count("_RELUME_TANGENT"));   // the polynomial models need no frame
+    EXPECT_EQ(gltf.accessors[static_cast<std::size_t>(primitive.indices)].count, 5120u * 3);
+    const auto& extras = gltf.asset.extras.Get("relume");
+    EXPECT_EQ(extras.Get("model").Get<std::string>(), "cos-cubic");
+    EXPECT_EQ(extras.Get("coefficients").ArrayLen(), 12u);
+    EXPECT_EQ(extras.Get("coefficients").Get(11).Get<std::string>(), "relume_b3");
+    auto attribute = [&](const char* name, std::size_t vertex, int component, int components) {
+        const auto& acc = gltf.accessors[static_cast<std::size_t>(primitive.attributes.at(name))];
+        EXPECT_EQ(acc.count, 2562u);
+        const auto& bytesView = gltf.bufferViews[static_cast<std::size_t>(acc.bufferView)];
+        float value;
+        std::memcpy(&value, gltf.buffers[0].data.data() + bytesView.byteOffset + acc.byteOffset +
+                                (vertex * components + component) * sizeof(float), sizeof(float));
+        return value;
+    };
+    for (std::size_t v : {0u, 700u, 2561u}) {
+        const std::size_t record = headerEnd + v * (18 * 4 + 5);
+        for (int k = 0; k < 12; ++k) {
+            float fromPly;
+            std::memcpy(&fromPly, bytes.data() + record + (6 + k) * 4, sizeof(float));
+            const std::string pack = "_RELUME_COEFFS_" + std::to_string(k / 4);
+            EXPECT_EQ(attribute(pack.c_str(), v, k % 4, 4), fromPly) << "vertex " << v << " coefficient " << k;
+        }
+        EXPECT_EQ(attribute("_RELUME_STATE", v, 0, 1), static_cast<float>(static_cast<std::uint8_t>(bytes[record + 18 * 4])));
+    }
 
     const fs::path png = a.dir / "relit.png";
     auto rendered = relumeJson({"render", p, "--view", "front", "--light", "0.2,0.3,0.9", "--out", png.string(), "--json"});

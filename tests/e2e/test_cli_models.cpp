@@ -80,6 +80,19 @@ TEST(CliModels, AutoChoosesByCrossValidationAndBeatsThePapersCubic) {
                              "property float relume_hsh2_b8\n", "property uchar relume_state\n"})
         EXPECT_NE(header.find(line), std::string::npos) << line;
     EXPECT_EQ(header.find("relume_hsh2_b9"), std::string::npos);
+    // Text glTF with its buffer embedded: 27 floats in seven VEC4s, the local frame beside them.
+    const fs::path gltf = p.dir / "item9.gltf";
+    ASSERT_EQ(runRelume({"export", ps, "--gltf", gltf.string()}).exitCode, 0);
+    const auto doc = json::parse(test::readText(gltf));
+    const auto& attributes = doc["meshes"][0]["primitives"][0]["attributes"];
+    for (const char* name : {"_RELUME_COEFFS_6", "_RELUME_TANGENT", "_RELUME_FRAME_NORMAL", "COLOR_0"})
+        EXPECT_TRUE(attributes.contains(name)) << name;
+    EXPECT_FALSE(attributes.contains("_RELUME_COEFFS_7"));
+    EXPECT_EQ(doc["asset"]["extras"]["relume"]["model"], "hsh2");
+    EXPECT_EQ(doc["asset"]["extras"]["relume"]["domain"], "srgb");
+    EXPECT_EQ(doc["asset"]["extras"]["relume"]["coefficients"].size(), 27u);
+    EXPECT_EQ(doc["buffers"][0]["uri"].get<std::string>().rfind("data:application/octet-stream;base64,", 0), 0u);
+    expectRefusedUnchanged({"export", ps}, p.project, "give --ply F.ply, --gltf F.glb");
 }
 
 TEST(CliModels, BadModelRequestsAreRefusedAndChangeNothing) {
