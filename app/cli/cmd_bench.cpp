@@ -504,7 +504,10 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     }
     if (a.only.empty() || a.only == "align") {
         if (!a.json) std::cout << "== alignment (random starts refined by mutual information) ==\n";
-        AlignBenchArgs args{a.quick, a.json, a.starts, a.photos, a.scene, a.region, a.against, sharedDataFolder()};
+        auto device = openDevice(g);  // outlives the experiment
+        if (!device) return std::unexpected(device.error());
+        AlignBenchArgs args{a.quick, a.json, a.starts, a.photos, a.scene, a.region, a.against, sharedDataFolder(),
+                            device->context.get()};
         auto align = runAlignmentBench(args, makeJob(g));
         if (!align) return std::unexpected(align.error());
         result["align"] = *align;

@@ -14,7 +14,7 @@ using nlohmann::json;
 
 namespace {
 
-json experimentJson(const pipeline::AlignExperiment& e) {
+json experimentJson(const pipeline::AlignExperiment& e, const std::string& device) {
     json trials = json::array(), photos = json::array();
     for (const auto& t : e.trials)
         trials.push_back({{"photo", t.photo},
@@ -34,7 +34,7 @@ json experimentJson(const pipeline::AlignExperiment& e) {
                           {"p90_px", p.p90Px},
                           {"max_px", p.maxPx},
                           {"mean_seconds", p.meanSeconds}});
-    return {{"name", e.name}, {"region", align::miRegionName(e.region)}, {"threshold_px", e.thresholdPx},
+    return {{"name", e.name}, {"region", align::miRegionName(e.region)}, {"device", device}, {"threshold_px", e.thresholdPx},
             {"photos", photos}, {"trials", trials}};
 }
 
@@ -51,6 +51,12 @@ void printSummary(const pipeline::AlignExperiment& e) {
 
 Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
     pipeline::AlignExperimentSpec spec;
+    if (a.gpu) {
+        auto raster = raster::IdRaster::onGpu(*a.gpu);
+        if (!raster) return std::unexpected(raster.error());
+        spec.raster = std::move(*raster);
+    }
+    if (!a.json) std::cout << "renders rasterised on the " << (a.gpu ? "GPU" : "CPU") << "\n";
     spec.starts = a.starts > 0 ? a.starts : (a.quick ? 3 : 20);
     spec.photos = a.photos;
     if (a.quick && spec.photos.empty()) spec.photos = {0};
@@ -75,18 +81,20 @@ Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
         fs::remove_all(work, ec);
         if (!synthetic) return std::unexpected(synthetic.error());
         if (!a.json) printSummary(*synthetic);
-        out.push_back(experimentJson(*synthetic));
+        out.push_back(experimentJson(*synthetic, a.gpu ? "gpu" : "cpu"));
     }
     if (a.scene.empty() || a.scene == "sceaux") {
         spec.refine.region = regionFor(align::MiRegion::Overlap);
+        const align::MiRefineOptions geometryRefine = spec.refine;
         for (const bool photos : {false, true}) {
             if (!a.against.empty() && a.against != "both" && (a.against == "photos") != photos) continue;
             spec.againstAlignedPhotos = photos;
             if (photos) spec.refine = align::miOptionsAgainstPhotos();
+            else spec.refine = geometryRefine;
             auto real = pipeline::runSceauxAlignment(a.dataDir / "sceaux", spec, job, onTrial);
             if (!real) return std::unexpected(real.error());
             if (!a.json) printSummary(*real);
-            out.push_back(experimentJson(*real));
+            out.push_back(experimentJson(*real, a.gpu ? "gpu" : "cpu"));
         }
     }
     return out;

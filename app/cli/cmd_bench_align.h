@@ -5,6 +5,7 @@
 
 #include "base/error.h"
 #include "base/job.h"
+#include "gpu/context.h"
 
 namespace relume::cli {
 
@@ -16,6 +17,7 @@ struct AlignBenchArgs {
     std::string region;       // MI region; empty: frame for the synthetic object, overlap for sceaux
     std::string against;      // sceaux: "geometry", "photos" or "both" (empty: both)
     std::filesystem::path dataDir;
+    gpu::Context* gpu = nullptr;  // renders rasterise there when given
 };
 
 Expected<nlohmann::json> runAlignmentBench(const AlignBenchArgs& args, const Job& job);

@@ -40,8 +40,10 @@ void PhotoTexture::add(const model::Mesh& mesh, const model::Camera& camera, con
     model::Camera pinhole = camera;
     pinhole.dist = {0, 0, 0, 0, 0};
     Photo p;
-    // Down to about 128 px, the coarsest scale an alignment starts at is twice that.
-    for (double side = std::min<double>(maxSide, std::max(camera.width, camera.height)); side >= 128; side /= 2) {
+    // Halving down to about 128 px (the coarsest scale an alignment starts at is twice that); a
+    // photo smaller than that keeps its one level.
+    double side = std::min<double>(maxSide, std::max(camera.width, camera.height));
+    do {
         const double s = side / std::max(camera.width, camera.height);
         Level level;
         level.camera = pinhole.resampled(std::max(2, static_cast<int>(std::lround(camera.width * s))),
@@ -53,7 +55,8 @@ void PhotoTexture::add(const model::Mesh& mesh, const model::Camera& camera, con
         level.depth = raster::rasterize(raster::projectPinhole(mesh, level.camera), mesh.triangles,
                                         level.camera.width, level.camera.height, {false, threads});
         p.levels.push_back(std::move(level));
-    }
+        side /= 2;
+    } while (side >= 128);
     m_photos.push_back(std::move(p));
 }
 

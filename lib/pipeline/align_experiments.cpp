@@ -89,7 +89,7 @@ void runTrials(const std::string& name, const model::Mesh& mesh, const align::Ve
         t.photo = name;
         t.start = s;
         t.startPx = align::reprojectionDistance(mesh, reference, start).mean;
-        auto r = align::refineByMutualInformation(mesh, occlusion, photo, start, spec.refine, job, aligned);
+        auto r = align::refineByMutualInformation(mesh, occlusion, photo, start, spec.refine, job, aligned, spec.raster);
         if (r) {
             t.converged = r->converged;
             // Judged on what the refinement produced, converged or not (a refusal keeps the start).

@@ -26,6 +26,7 @@ struct AlignExperimentSpec {
     // sceaux: compare each photo with the mesh textured by the other photos at their reference
     // cameras (a project whose other views are aligned) instead of with geometric renders.
     bool againstAlignedPhotos = false;
+    raster::IdRaster raster;  // where the renders rasterise the mesh (the CPU by default)
     int syntheticWidth = 1280, syntheticHeight = 960;
 };
 
