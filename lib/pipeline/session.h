@@ -258,6 +258,11 @@ public:
     samples::ProjectionOptions projectionOptions(int view) const;
 
 private:
+    // alignView's photos to compare with (AlignRequest::against): a photo of each other view that
+    // lends one, unless they texture too little of what the start camera sees (then none, with
+    // a note in `report`, or an error when photos were asked for).
+    Expected<align::PhotoTexture> alignedPhotos(int view, const model::Photo& photo, const AlignRequest& request,
+                                                AlignReport& report, const Job& job) const;
     Session() = default;
     Status save();
     // Forgets the in-memory samples of a view's photos (its camera or colours changed).

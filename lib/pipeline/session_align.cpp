@@ -63,6 +63,40 @@ const model::Photo* referencePhoto(const model::Project& project, int w, const m
 
 }  // namespace
 
+Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Photo& photo, const AlignRequest& request,
+                                                     AlignReport& report, const Job& job) const {
+    align::PhotoTexture aligned;
+    if (request.against == AlignAgainst::Geometry) return aligned;
+    for (int w = 0; w < static_cast<int>(m_project.views.size()); ++w) {
+        const model::View& other = m_project.views[static_cast<std::size_t>(w)];
+        if (w == view || !lendsPhotos(other)) continue;
+        const model::Photo* p = referencePhoto(m_project, w, photo);
+        if (!p) continue;
+        auto otherGray = loadAlignmentPhoto(photoPath(*p));
+        if (!otherGray) return std::unexpected(otherGray.error());
+        if (otherGray->cols != other.camera.width || otherGray->rows != other.camera.height) continue;
+        aligned.add(m_mesh, other.camera, *otherGray, job.threads());
+        report.referencePhotos.push_back(p->id);
+    }
+    if (request.against == AlignAgainst::Photos && aligned.empty())
+        return fail("no other view is aligned and has a photo to compare with; align one first, or use "
+                    "--against geometry");
+    if (aligned.empty()) return aligned;
+    // Photos that see little of what this view sees cannot place it: geometry instead (auto).
+    const double scale = std::min(1.0, 256.0 / std::max(report.start.width, report.start.height));
+    const model::Camera probe = report.start.resampled(std::max(8, static_cast<int>(report.start.width * scale)),
+                                                       std::max(8, static_cast<int>(report.start.height * scale)));
+    const double share = aligned.texturedShare(m_mesh, probe, job.threads());
+    if (share >= kMinTexturedShare) return aligned;
+    std::ostringstream m;
+    m << "the other views' photos see only " << std::lround(share * 100) << " % of what this view sees "
+      << "(at least " << std::lround(kMinTexturedShare * 100) << " % needed)";
+    if (request.against == AlignAgainst::Photos) return fail(m.str() + "; use --against geometry");
+    report.notes.push_back(m.str() + ": compared with renders of the mesh instead");
+    report.referencePhotos.clear();
+    return align::PhotoTexture();
+}
+
 Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, const Job& job) {
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size())
         return fail("no view " + std::to_string(view));
@@ -127,39 +161,9 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
         if (!gray) return std::unexpected(gray.error());
         if (gray->cols != v.camera.width || gray->rows != v.camera.height)
             return fail("photo " + std::to_string(photo->id) + " is not the view's image size");
-        // The other views whose pose is aligned lend their photos, unless geometry is asked for.
-        align::PhotoTexture aligned;
-        if (request.against != AlignAgainst::Geometry)
-            for (int w = 0; w < static_cast<int>(m_project.views.size()); ++w) {
-                const model::View& other = m_project.views[static_cast<std::size_t>(w)];
-                if (w == view || !lendsPhotos(other)) continue;
-                const model::Photo* p = referencePhoto(m_project, w, *photo);
-                if (!p) continue;
-                auto otherGray = loadAlignmentPhoto(photoPath(*p));
-                if (!otherGray) return std::unexpected(otherGray.error());
-                if (otherGray->cols != other.camera.width || otherGray->rows != other.camera.height) continue;
-                aligned.add(m_mesh, other.camera, *otherGray, job.threads());
-                report.referencePhotos.push_back(p->id);
-            }
-        if (request.against == AlignAgainst::Photos && aligned.empty())
-            return fail("no other view is aligned and has a photo to compare with; align one first, or use "
-                        "--against geometry");
-        // Photos that see little of what this view sees cannot place it: geometry instead (auto).
-        if (!aligned.empty()) {
-            const double scale = std::min(1.0, 256.0 / std::max(report.start.width, report.start.height));
-            const model::Camera probe = report.start.resampled(std::max(8, static_cast<int>(report.start.width * scale)),
-                                                               std::max(8, static_cast<int>(report.start.height * scale)));
-            const double share = aligned.texturedShare(m_mesh, probe, job.threads());
-            if (share < kMinTexturedShare) {
-                std::ostringstream m;
-                m << "the other views' photos see only " << std::lround(share * 100) << " % of what this view sees "
-                  << "(at least " << std::lround(kMinTexturedShare * 100) << " % needed)";
-                if (request.against == AlignAgainst::Photos) return fail(m.str() + "; use --against geometry");
-                report.notes.push_back(m.str() + ": compared with renders of the mesh instead");
-                aligned = align::PhotoTexture();
-                report.referencePhotos.clear();
-            }
-        }
+        auto texture = alignedPhotos(view, *photo, request, report, job);
+        if (!texture) return std::unexpected(texture.error());
+        const align::PhotoTexture& aligned = *texture;
         align::MiRefineOptions options = aligned.empty() ? request.refineOptions : align::miOptionsAgainstPhotos();
         if (request.levels) options.levels = *request.levels;
         report.against = aligned.empty() ? "geometry" : "photos";
