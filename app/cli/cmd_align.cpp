@@ -169,7 +169,8 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         "Examples:\n"
         "  relume align vase.relume --view front --points picks.json --overlay check.png\n"
         "  relume align vase.relume --view front --init cameras.xml --format metashape\n"
-        "  relume align vase.relume --view front          (refine the camera the view has)");
+        "  relume align vase.relume --view front          (refine the camera the view has)\n"
+        "  relume align site.relume --view east --init east.xml   (placed by the other views' aligned photos)");
     c->add_option("project", a->project, "project folder")->required();
     c->add_option("--view", a->view, "view name or index")->required();
     c->add_option("--photo", a->photo, "id of the photo to compare with the mesh (default: the view's first)");
