@@ -56,7 +56,7 @@ relume_module(calib
   PRIVATE_DEPS opencv_imgproc opencv_calib3d opencv_mcc)
 
 relume_module(fit
-  SOURCES fit/fitter.cpp fit/basis_fitter.cpp fit/coverage.cpp fit/gpu_fitter.cpp
+  SOURCES fit/fitter.cpp fit/basis_fitter.cpp fit/coverage.cpp fit/gpu_fitter.cpp fit/gpu_basis_fitter.cpp
   DEPS relume::samples relume::gpu
   PRIVATE_DEPS PkgConfig::EPOXY)
 

@@ -30,6 +30,15 @@ Expected<ChunkBuffers> allocate(std::size_t vertices) {
 
 }  // namespace
 
+std::size_t gpuFitChunk(const gpu::DeviceInfo& device, std::size_t memoryBudget, std::size_t bytesPerVertex,
+                        std::size_t largestBytesPerVertex, std::size_t vertices) {
+    const std::size_t budget = memoryBudget ? memoryBudget : device.defaultMemoryBudget();
+    std::size_t chunk = std::max<std::size_t>(1024, budget / bytesPerVertex);
+    if (device.maxStorageBlockBytes > 0)
+        chunk = std::min(chunk, static_cast<std::size_t>(device.maxStorageBlockBytes) / largestBytesPerVertex);
+    return std::min(chunk, vertices);
+}
+
 Expected<GpuFitter> GpuFitter::create(gpu::Context& context) {
     if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
     auto program = gpu::loadComputeProgram("fit_moments.comp");
@@ -45,12 +54,8 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     out.resize(moments.model(), n);
     if (n == 0) return {};
 
-    const auto& info = m_context->info();
-    const std::size_t budget = gpuOptions.memoryBudget ? gpuOptions.memoryBudget : info.defaultMemoryBudget();
-    std::size_t chunk = std::max<std::size_t>(1024, budget / kGpuFitBytesPerVertex);
-    if (info.maxStorageBlockBytes > 0)  // the moments buffer is the largest
-        chunk = std::min(chunk, static_cast<std::size_t>(info.maxStorageBlockBytes) / (19 * sizeof(double)));
-    chunk = std::min(chunk, n);
+    std::size_t chunk =
+        gpuFitChunk(m_context->info(), gpuOptions.memoryBudget, kGpuFitBytesPerVertex, 19 * sizeof(double), n);
 
     // Allocate once for the chunk size, halving it while the driver runs out of memory.
     Expected<ChunkBuffers> buffers = allocate(chunk);

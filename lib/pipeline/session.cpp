@@ -447,7 +447,7 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
     }
     fit::FitResult r = std::move(*fitted);
     s->propagation = m_propagationReport;
-    s->device = m_gpuFitter && usesMoments() ? "gpu" : "cpu";
+    s->device = (usesMoments() ? m_gpuFitter.has_value() : m_gpuBasisFitter.has_value()) ? "gpu" : "cpu";
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
     s->unobserved = r.count(fit::VertexState::Unobserved);
@@ -560,9 +560,12 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!scorer) return std::unexpected(scorer.error());
     auto idRaster = raster::IdRaster::onGpu(context);
     if (!idRaster) return std::unexpected(idRaster.error());
+    auto basisFitter = fit::GpuBasisFitter::create(context);
+    if (!basisFitter) return std::unexpected(basisFitter.error());
     m_gpuRenderer.emplace(std::move(*renderer));
     m_gpuScorer.emplace(std::move(*scorer));
     m_idRaster = std::move(*idRaster);
+    m_gpuBasisFitter.emplace(std::move(*basisFitter));
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
     m_gpuProjector.emplace(std::move(*projector));
@@ -606,7 +609,9 @@ Status Session::refreshMoments(const Job& job) {
 Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, const Job& job) {
     fit::FitResult r;
     if (!usesMoments()) {
-        fit::fitVertices(m_equations, options, job, r);
+        if (!m_gpuBasisFitter) fit::fitVertices(m_equations, options, job, r);
+        else if (auto st = m_gpuBasisFitter->fit(m_equations, options, r, m_gpuOptions, job); !st)
+            return std::unexpected(st.error());
     } else if (!m_gpuFitter) {
         fit::fitVertices(m_moments, options, job, r);
     } else if (auto st = m_gpuFitter->fit(m_moments, options, r, m_gpuOptions, job); !st) {

@@ -21,6 +21,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "fit/fitter.h"
+#include "fit/gpu_basis_fitter.h"
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
@@ -302,6 +303,7 @@ private:
     // Computes the propagation on the current store and adds it to the active accumulators.
     void lendSamples(const Job& job);
     std::optional<fit::GpuFitter> m_gpuFitter;
+    std::optional<fit::GpuBasisFitter> m_gpuBasisFitter;  // the basis models' fit
     std::optional<samples::GpuMoments> m_gpuMoments;
     std::optional<samples::GpuProjector> m_gpuProjector;
     mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident

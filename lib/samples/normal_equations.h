@@ -49,6 +49,7 @@ public:
     const double* row(std::size_t v) const { return m_data.data() + v * m_stride; }
     std::size_t stride() const { return m_stride; }
     std::uint32_t sampleCount(std::size_t v) const { return m_counts[v]; }
+    const std::vector<std::uint32_t>& sampleCounts() const { return m_counts; }
     std::size_t memoryBytes() const { return m_data.size() * sizeof(double) + m_counts.size() * 4; }
 
 private:

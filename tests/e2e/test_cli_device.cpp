@@ -161,3 +161,19 @@ TEST(CliDevice, AlignOnTheGpuGivesTheCpusCamera) {
     EXPECT_NEAR(gpu["refinement"]["mi_after"].get<double>(), cpu["refinement"]["mi_after"].get<double>(), 1e-9);
     EXPECT_NEAR(gpu["camera"]["fx"].get<double>(), cpu["camera"]["fx"].get<double>(), 1e-9 * cpu["camera"]["fx"].get<double>());
 }
+
+// A basis model (hsh2 in the sRGB domain) fitted from its normal equations on the GPU and on the
+// CPU: the same vertex states, and the same control-photo PSNR.
+TEST(CliDevice, BasisModelFitsAgree) {
+    DeviceProject p;
+    auto cpu = relumeJson({"fit", p.project.string(), "--model", "hsh2", "--domain", "srgb", "--device", "cpu", "--json"});
+    auto gpu = relumeJson({"fit", p.project.string(), "--device", "gpu", "--json"});
+    EXPECT_EQ(gpu["model"], "hsh2");
+    EXPECT_EQ(cpu["device"], "cpu");
+    EXPECT_EQ(gpu["device"], "gpu");
+    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"}) EXPECT_EQ(cpu[key], gpu[key]) << key;
+    EXPECT_GT(gpu["fitted"].get<int>(), 800);
+    auto validateCpu = relumeJson({"validate", p.project.string(), "--device", "cpu", "--json"});
+    auto validateGpu = relumeJson({"validate", p.project.string(), "--device", "gpu", "--json"});
+    EXPECT_NEAR(validateCpu["mean_psnr_srgb"].get<double>(), validateGpu["mean_psnr_srgb"].get<double>(), 1e-3);
+}
