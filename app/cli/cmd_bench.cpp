@@ -19,6 +19,7 @@
 #include "cmd_bench_scale.h"
 #include "fit/basis_fitter.h"
 #include "fit/fitter.h"
+#include "fit/gpu_basis_fitter.h"
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "model/light.h"
@@ -138,13 +139,16 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     std::optional<samples::GpuProjector> gpuProjector;
     std::optional<render::GpuRelightRenderer> gpuRenderer;
     std::optional<suggest::GpuScorer> gpuScorer;
+    std::optional<fit::GpuBasisFitter> gpuBasisFitter;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
         auto m = samples::GpuMoments::create(*device->context);
         auto p = samples::GpuProjector::create(*device->context);
         auto r = render::GpuRelightRenderer::create(*device->context);
         auto sc = suggest::GpuScorer::create(*device->context);
-        if (f && m && p && r && sc) {
+        auto bf = fit::GpuBasisFitter::create(*device->context);
+        if (f && m && p && r && sc && bf) {
+            gpuBasisFitter.emplace(std::move(*bf));
             gpuScorer.emplace(std::move(*sc));
             gpuFitter.emplace(std::move(*f));
             gpuMoments.emplace(std::move(*m));
@@ -152,7 +156,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             gpuRenderer.emplace(std::move(*r));
         } else {
             std::cerr << "relume: warning: the GPU is not benchmarked: "
-                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : !r ? r.error() : sc.error()).message
+                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : !r ? r.error() : !sc ? sc.error() : bf.error()).message
                       << std::endl;
         }
     }
@@ -238,6 +242,31 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             }
             st.counters["bytes_per_vertex"] = static_cast<double>(eq.memoryBytes()) / w->mesh.vertexCount();
         })->Unit(benchmark::kMillisecond)->Iterations(3);
+    }
+    // The per-vertex fit of the largest basis model (hsh2, 27 floats) from its normal equations
+    // (20 photos), on the CPU and, with a GPU device, on the GPU.
+    const std::string basisFitName = "fit_basis/hsh2/" + sizes;
+    auto basisEquations = std::make_shared<samples::NormalEquations>();
+    {
+        samples::SampleStore first(w->mesh.vertexCount());
+        for (std::size_t i = 0; i < std::min<std::size_t>(20, w->store.photos().size()); ++i) first.add(w->store.photos()[i]);
+        basisEquations->rebuild(model::ReflectanceModel::Hsh2, model::FitDomain::Srgb, w->mesh, first, threads);
+    }
+    for (const bool onGpu : {false, true}) {
+        if (onGpu && !gpuBasisFitter) break;
+        fit::GpuFitOptions gpuOptions;
+        gpuOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        benchmark::RegisterBenchmark((basisFitName + (onGpu ? "/gpu" : "/cpu")).c_str(),
+                                     [&, basisEquations, onGpu, gpuOptions](benchmark::State& st) {
+                                         fit::FitResult r;
+                                         for (auto _ : st) {
+                                             if (!onGpu) fit::fitVertices(*basisEquations, {}, Job({}, nullptr, threads), r);
+                                             else if (auto f = gpuBasisFitter->fit(*basisEquations, {}, r, gpuOptions); !f)
+                                                 st.SkipWithError(f.error().message.c_str());
+                                             benchmark::DoNotOptimize(r.coefficients.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(3);
     }
     // Propagation on the workload with a fifth of the vertices in "folds" (bands of grid columns)
     // that keep a sample from only a third of the photos: the pass that lends them samples and
@@ -374,7 +403,10 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double projectCpu = seconds(projectName, false), projectGpu = seconds(projectName, true);
         const double renderCpu = seconds(renderName, false), renderGpu = seconds(renderName, true);
         const double suggestCpu = seconds(suggestName, false), suggestGpu = seconds(suggestName, true);
+        const double basisCpu = seconds(basisFitName, false), basisGpu = seconds(basisFitName, true);
         gpu = {{"device", device->description},
+               {"basis_fit_cpu_seconds", basisCpu}, {"basis_fit_gpu_seconds", basisGpu},
+               {"basis_fit_speedup", basisGpu > 0 ? basisCpu / basisGpu : 0.0},
                {"suggest_cpu_seconds", suggestCpu}, {"suggest_gpu_seconds", suggestGpu},
                {"suggest_speedup", suggestGpu > 0 ? suggestCpu / suggestGpu : 0.0},
                {"render_cpu_seconds", renderCpu}, {"render_gpu_seconds", renderGpu},
@@ -395,6 +427,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << projectCpu / projectGpu << "× the CPU's speed\n"
                       << "  relight a frame: CPU " << renderCpu * 1e3 << " ms, GPU " << renderGpu * 1e3 << " ms, GPU "
                       << renderCpu / renderGpu << "× the CPU's speed\n"
+                      << "  fit hsh2 from its normal equations: CPU " << basisCpu * 1e3 << " ms, GPU " << basisGpu * 1e3
+                      << " ms, GPU " << basisCpu / basisGpu << "× the CPU's speed\n"
                       << "  one suggestion (scoring on the GPU): CPU " << suggestCpu * 1e3 << " ms, GPU " << suggestGpu * 1e3
                       << " ms, GPU " << suggestCpu / suggestGpu << "× the CPU's speed\n";
     } else if (!a.json) {
