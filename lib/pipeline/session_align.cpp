@@ -1,4 +1,5 @@
 // Session::alignView: the view's camera from a start and the mutual-information refinement.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -32,6 +33,10 @@ namespace {
 // Below this share of the view's mesh pixels textured by the other views' photos, their MI is
 // measured on too few pixels to be trusted (and cannot see most of the view's misalignment).
 constexpr double kMinTexturedShare = 0.3;
+
+// At most this many other views lend a photo (those facing most like the view): more add loading
+// time and memory, and pixels that the closest ones miss are rarely seen by farther ones.
+constexpr std::size_t kMaxReferenceViews = 6;
 
 // Camera sources written here (model::View::cameraSource).
 constexpr std::string_view kPnpSource = "points (PnP)", kMiRefinedSource = "mi refined";
@@ -67,9 +72,17 @@ Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Phot
                                                      AlignReport& report, const Job& job) const {
     align::PhotoTexture aligned;
     if (request.against == AlignAgainst::Geometry) return aligned;
+    // The views that lend a photo, those facing most like the start camera first.
+    std::vector<std::pair<double, int>> lenders;
+    const Eigen::Vector3d axis = report.start.R.row(2).transpose();
     for (int w = 0; w < static_cast<int>(m_project.views.size()); ++w) {
         const model::View& other = m_project.views[static_cast<std::size_t>(w)];
-        if (w == view || !lendsPhotos(other)) continue;
+        if (w != view && lendsPhotos(other)) lenders.emplace_back(-other.camera.R.row(2).dot(axis), w);
+    }
+    std::sort(lenders.begin(), lenders.end());
+    if (lenders.size() > kMaxReferenceViews) lenders.resize(kMaxReferenceViews);
+    for (const auto& [facing, w] : lenders) {
+        const model::View& other = m_project.views[static_cast<std::size_t>(w)];
         const model::Photo* p = referencePhoto(m_project, w, photo);
         if (!p) continue;
         auto otherGray = loadAlignmentPhoto(photoPath(*p));

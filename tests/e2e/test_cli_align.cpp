@@ -3,6 +3,8 @@
 // issue each leave the project as it was.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -216,7 +218,9 @@ TEST(CliAlign, AgainstTheOtherViewsPhotosARealViewComesBackWithinTwoPixels) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const auto j = json::parse(r.out);
     EXPECT_EQ(j["refinement"]["against"], "photos");
-    EXPECT_EQ(j["refinement"]["reference_photos"], json::array({1, 3}));  // the photos of views two and four
+    auto references = j["refinement"]["reference_photos"].get<std::vector<int>>();
+    std::sort(references.begin(), references.end());
+    EXPECT_EQ(references, (std::vector<int>{1, 3}));  // the photos of views two and four
     EXPECT_EQ(j["refinement"]["levels"].size(), 2u);
     EXPECT_TRUE(j["refinement"]["converged"].get<bool>());
     auto camera = io::cameraFromJson(json::parse(test::readText(project / "project.json"))["views"][1]["camera"]);
