@@ -87,7 +87,7 @@ void main() {
     if (count > 0u) {
         for (int i = 0; i < K; ++i) {
             double g = gram(base, i, i);
-            scaleOf[i] = g > 1e-300 ? 1.0 / sqrt(g) : 1.0;
+            scaleOf[i] = g > 1e-300lf ? 1.0 / sqrt(g) : 1.0;
         }
         for (int i = 0; i < K; ++i)
             for (int j = 0; j < K; ++j) S[i][j] = gram(base, i, j) * scaleOf[i] * scaleOf[j];

@@ -24,8 +24,8 @@ int supersampleFor(const MiRefineOptions& options, const model::Camera& c) {
 double halfDiagonal(const model::Camera& c) { return 0.5 * std::hypot(c.width, c.height); }
 
 // What the photo is compared with: geometric renders of the mesh, or the mesh textured by the
-// aligned photos when there are any (never supersampled: their pyramid reads photos no sharper
-// than the render, which is the anti-aliasing a texture needs).
+// aligned photos when there are any (never supersampled: their pyramid gives the coarsest level
+// at least as sharp as the render, which is the anti-aliasing a texture needs).
 struct Renders {
     const model::Mesh& mesh;
     const VertexOcclusion& occlusion;

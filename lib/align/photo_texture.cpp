@@ -101,7 +101,8 @@ GeometricImage PhotoTexture::render(const model::Mesh& mesh, const model::Camera
             if (!(u >= 0 && v >= 0 && u < static_cast<float>(depth.width - 1) && v < static_cast<float>(depth.height - 1)))
                 continue;
             const float nearest = depth.at(static_cast<int>(u + 0.5f), static_cast<int>(v + 0.5f));
-            if (q.z() * nearest > 1 + kDepthTolerance) continue;  // hidden from that photo
+            // Hidden from that photo, or beside its silhouette (the background is not the mesh).
+            if (!std::isfinite(nearest) || q.z() * nearest > 1 + kDepthTolerance) continue;
             value = bilinear(s.level->gray, u, v);
             return true;
         }

@@ -2,6 +2,8 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -158,7 +160,9 @@ Status writeModelGltf(const std::filesystem::path& path, const PlyModel& d) {
         {"format_version", tinygltf::Value(1)}};
     out.asset.extras = tinygltf::Value(tinygltf::Value::Object{{"relume", tinygltf::Value(relume)}});
 
-    const bool binary = path.extension() == ".glb";
+    std::string extension = path.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool binary = extension == ".glb";
     std::ostringstream stream;
     tinygltf::TinyGLTF writer;
     if (!writer.WriteGltfSceneToStream(&out, stream, !binary, binary))

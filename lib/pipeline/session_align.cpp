@@ -80,13 +80,17 @@ Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Phot
         if (w != view && lendsPhotos(other)) lenders.emplace_back(-other.camera.R.row(2).dot(axis), w);
     }
     std::sort(lenders.begin(), lenders.end());
-    if (lenders.size() > kMaxReferenceViews) lenders.resize(kMaxReferenceViews);
     for (const auto& [facing, w] : lenders) {
+        if (aligned.size() == kMaxReferenceViews) break;
         const model::View& other = m_project.views[static_cast<std::size_t>(w)];
         const model::Photo* p = referencePhoto(m_project, w, photo);
         if (!p) continue;
         auto otherGray = loadAlignmentPhoto(photoPath(*p));
-        if (!otherGray) return std::unexpected(otherGray.error());
+        if (!otherGray) {  // one unreadable reference does not stop the others
+            report.notes.push_back("photo " + std::to_string(p->id) + " of view \"" + other.name +
+                                   "\" is not compared with: " + otherGray.error().message);
+            continue;
+        }
         if (otherGray->cols != other.camera.width || otherGray->rows != other.camera.height) continue;
         aligned.add(m_mesh, other.camera, *otherGray, job.threads());
         report.referencePhotos.push_back(p->id);
@@ -189,6 +193,9 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
         report.refinement = *refined;
         if (refined->converged) {
             report.result = refined->camera;
+            // A placeholder pose that converged is a pose now.
+            if (const auto at = source.find("; " + std::string(model::kPoseNotAligned)); at != std::string::npos)
+                source.erase(at, 2 + model::kPoseNotAligned.size());
             source = source == "given" ? std::string(kMiRefinedSource) : source + ", " + std::string(kMiRefinedSource);
             changed = true;
         } else {

@@ -6,16 +6,17 @@
 namespace relume::raster {
 
 struct IdRaster::Gpu {
+    gpu::Context* context;
     GpuRasterizer rasterizer;
-    mutable GpuMesh mesh;  // uploaded on first use, kept while the same mesh comes again
-    mutable bool failed = false;  // after a failure, the CPU for good (one warning, not one per render)
+    GpuMesh mesh;         // uploaded on first use, kept while the same mesh comes again
+    bool failed = false;  // after a failure, the CPU for good (one warning, not one per render)
 };
 
 Expected<IdRaster> IdRaster::onGpu(gpu::Context& context) {
     auto rasterizer = GpuRasterizer::create(context);
     if (!rasterizer) return std::unexpected(rasterizer.error());
     IdRaster r;
-    r.m_gpu = std::make_shared<Gpu>(Gpu{std::move(*rasterizer), GpuMesh{}, false});
+    r.m_gpu = std::make_shared<Gpu>(Gpu{&context, std::move(*rasterizer), GpuMesh{}, false});
     return r;
 }
 
@@ -23,6 +24,7 @@ DepthBuffer IdRaster::ids(const model::Mesh& mesh, const std::vector<ScreenVerte
                           int threads, float edgeSlack) const {
     if (m_gpu && !m_gpu->failed) {
         auto ids = [&]() -> Expected<DepthBuffer> {
+            if (auto st = m_gpu->context->makeCurrent(); !st) return std::unexpected(st.error());
             if (auto st = m_gpu->mesh.upload(mesh); !st) return std::unexpected(st.error());
             auto map = m_gpu->rasterizer.rasterize(screen, m_gpu->mesh, width, height, edgeSlack, true);
             if (!map) return std::unexpected(map.error());

@@ -1,8 +1,9 @@
 #pragma once
 // Triangle-id buffers for work that shades on the CPU (the alignment's renders, which are redrawn
 // hundreds of times per search): rasterised on the GPU when made with a context (GpuRasterizer,
-// whose maps equal the CPU's, read back), else by the CPU rasteriser. A GPU failure falls back to
-// the CPU with a warning, since both give the same buffer.
+// whose maps equal the CPU's up to depth-test ties, read back), else by the CPU rasteriser. A GPU
+// failure falls back to the CPU with a warning, since both give the same buffer. Copies share the
+// GPU state (the resident mesh): use them from one thread, as a GL context is.
 #include <memory>
 #include <vector>
 
