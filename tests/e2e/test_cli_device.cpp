@@ -41,20 +41,29 @@ struct NoGl {
     ~NoGl() { unsetenv("__EGL_VENDOR_LIBRARY_FILENAMES"); }
 };
 
+// The project fitted (and validated) on each device: the same vertex states and sample count, the
+// same control-photo PSNR; returns the PSNRs (CPU, GPU).
+std::pair<double, double> expectSameFitOnBothDevices(const fs::path& project, const nlohmann::json& cpu,
+                                                     const nlohmann::json& gpu) {
+    EXPECT_EQ(cpu["device"], "cpu");
+    EXPECT_EQ(gpu["device"], "gpu");
+    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"}) EXPECT_EQ(cpu[key], gpu[key]) << key;
+    EXPECT_GT(gpu["fitted"].get<int>(), 800);
+    auto validateCpu = relumeJson({"validate", project.string(), "--device", "cpu", "--json"});
+    auto validateGpu = relumeJson({"validate", project.string(), "--device", "gpu", "--json"});
+    const double cpuPsnr = validateCpu["mean_psnr_srgb"].get<double>(), gpuPsnr = validateGpu["mean_psnr_srgb"].get<double>();
+    EXPECT_NEAR(cpuPsnr, gpuPsnr, 1e-3);
+    return {cpuPsnr, gpuPsnr};
+}
+
 }  // namespace
 
 TEST(CliDevice, GpuAndCpuFitsAgree) {
     DeviceProject p;
     auto cpu = relumeJson({"fit", p.project.string(), "--device", "cpu", "--json"});
     auto gpu = relumeJson({"fit", p.project.string(), "--device", "gpu", "--json"});
-    EXPECT_EQ(cpu["device"], "cpu");
-    EXPECT_EQ(gpu["device"], "gpu");
-    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"}) EXPECT_EQ(cpu[key], gpu[key]) << key;
-    EXPECT_GT(gpu["fitted"].get<int>(), 800);
-    auto validateCpu = relumeJson({"validate", p.project.string(), "--device", "cpu", "--json"});
-    auto validateGpu = relumeJson({"validate", p.project.string(), "--device", "gpu", "--json"});
-    EXPECT_NEAR(validateCpu["mean_psnr_srgb"].get<double>(), validateGpu["mean_psnr_srgb"].get<double>(), 1e-3);
-    EXPECT_GT(validateGpu["mean_psnr_srgb"].get<double>(), 30.0);
+    const auto [cpuPsnr, gpuPsnr] = expectSameFitOnBothDevices(p.project, cpu, gpu);
+    EXPECT_GT(gpuPsnr, 30.0);
     EXPECT_EQ(cpu["photos_projected_gpu"], 0);
 
     // A second project whose photos the GPU projects (the first one's are cached by the CPU).
@@ -64,7 +73,7 @@ TEST(CliDevice, GpuAndCpuFitsAgree) {
     for (const char* key : {"fitted", "under_determined", "unobserved", "samples"})
         EXPECT_EQ(projected[key], cpu[key]) << key;
     auto validateProjected = relumeJson({"validate", q.project.string(), "--device", "gpu", "--json"});
-    EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), validateCpu["mean_psnr_srgb"].get<double>(), 1e-3);
+    EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), cpuPsnr, 1e-3);
 
     // `suggest` scored on the GPU and on the CPU: the same ranking and scores.
     auto suggestCpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--json", "--device", "cpu"});
@@ -169,11 +178,5 @@ TEST(CliDevice, BasisModelFitsAgree) {
     auto cpu = relumeJson({"fit", p.project.string(), "--model", "hsh2", "--domain", "srgb", "--device", "cpu", "--json"});
     auto gpu = relumeJson({"fit", p.project.string(), "--device", "gpu", "--json"});
     EXPECT_EQ(gpu["model"], "hsh2");
-    EXPECT_EQ(cpu["device"], "cpu");
-    EXPECT_EQ(gpu["device"], "gpu");
-    for (const char* key : {"fitted", "under_determined", "unobserved", "samples"}) EXPECT_EQ(cpu[key], gpu[key]) << key;
-    EXPECT_GT(gpu["fitted"].get<int>(), 800);
-    auto validateCpu = relumeJson({"validate", p.project.string(), "--device", "cpu", "--json"});
-    auto validateGpu = relumeJson({"validate", p.project.string(), "--device", "gpu", "--json"});
-    EXPECT_NEAR(validateCpu["mean_psnr_srgb"].get<double>(), validateGpu["mean_psnr_srgb"].get<double>(), 1e-3);
+    expectSameFitOnBothDevices(p.project, cpu, gpu);
 }
