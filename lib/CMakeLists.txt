@@ -5,7 +5,7 @@ relume_module(base
 
 relume_module(model
   SOURCES model/camera.cpp model/light.cpp model/mesh.cpp model/project.cpp model/reflectance.cpp
-          model/sphere_outline.cpp model/color_correction.cpp
+          model/sphere_outline.cpp model/color_correction.cpp model/learned_basis.cpp
   DEPS relume::base Eigen3::Eigen)
 
 relume_module(io
@@ -47,6 +47,7 @@ relume_module(align
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
           samples/gpu_moments.cpp samples/gpu_projection.cpp samples/normal_equations.cpp samples/propagation.cpp
+          samples/basis_learning.cpp
   DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib

@@ -1,6 +1,9 @@
 // The reflectance models in GLSL: the twin of lib/model/reflectance.cpp and tangent_frame.h, for
 // the GPU renderer (and the studio later). Model ids follow model::ReflectanceModel: 0 cubic,
-// 1 cos-cubic, 2 ptm, 3 hsh1, 4 hsh2, 5 hsh1-spec, 6 lum-hsh3. Up to 19 basis values.
+// 1 cos-cubic, 2 ptm, 3 hsh1, 4 hsh2, 5 hsh1-spec, 6 lum-hsh3, 7 learned. Up to 19 basis values.
+// A shader that renders the learned model defines RELUME_LEARNED_BASIS and, before including
+// this file, the buffer `learned` (model::LearnedBasis::values) and `int learnedGrid()`,
+// `int learnedTerms()`.
 const int kMaxBasis = 19;
 
 // model::tangentFrame: Frisvad's frame in the world's (x, −y, −z) frame; rows T, B, N.
@@ -55,6 +58,27 @@ void specularLobes(float x, inout float phi[kMaxBasis], int first) {
     phi[first + 2] = c64 * c64;
 }
 
+#ifdef RELUME_LEARNED_BASIS
+// model::octahedralCell and LearnedBasis::evaluate.
+void learnedBasis(vec3 local, inout float phi[kMaxBasis]) {
+    const int grid = learnedGrid();
+    const float w = max(local.z, 0.0);
+    const float norm = abs(local.x) + abs(local.y) + w;
+    const float a = norm > 0.0 ? local.x / norm : 0.0, b = norm > 0.0 ? local.y / norm : 0.0;
+    const float last = float(grid - 1);
+    const float fs = (clamp(a + b, -1.0, 1.0) + 1.0) * 0.5 * last;
+    const float ft = (clamp(a - b, -1.0, 1.0) + 1.0) * 0.5 * last;
+    const int i = min(int(fs), grid - 2), j = min(int(ft), grid - 2);
+    const float di = fs - float(i), dj = ft - float(j);
+    const int n = j * grid + i, plane = grid * grid;
+    for (int k = 0; k < learnedTerms(); ++k) {
+        const int o = k * plane + n;
+        phi[k] = (1.0 - di) * (1.0 - dj) * learned[o] + di * (1.0 - dj) * learned[o + 1] +
+                 (1.0 - di) * dj * learned[o + grid] + di * dj * learned[o + grid + 1];
+    }
+}
+#endif
+
 // model::evaluateBasis: (u, v, w) the light in the vertex's frame, x = R·E, nl = N·L.
 void evaluateBasis(int model, vec3 local, float x, float nl, bool unshadowed, out float phi[kMaxBasis]) {
     for (int i = 0; i < kMaxBasis; ++i) phi[i] = 0.0;
@@ -76,9 +100,13 @@ void evaluateBasis(int model, vec3 local, float x, float nl, bool unshadowed, ou
     } else if (model == 5) {
         hemisphericalHarmonics(1, local.x, local.y, local.z, phi, 0);
         specularLobes(x, phi, 4);
-    } else {
+    } else if (model == 6) {
         hemisphericalHarmonics(3, local.x, local.y, local.z, phi, 0);
         specularLobes(x, phi, 16);
+    } else {
+#ifdef RELUME_LEARNED_BASIS
+        learnedBasis(local, phi);
+#endif
     }
 }
 

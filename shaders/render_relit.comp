@@ -17,8 +17,12 @@ layout(std430, binding = 6) readonly buffer ShadowDepth { uint shadowDepth[]; };
 layout(std430, binding = 7) readonly buffer Params { float pf[]; };
 layout(std430, binding = 8) writeonly buffer Colour { vec4 colour[]; };    // linear RGB, alpha
 layout(std430, binding = 9) writeonly buffer Modelled { uint modelled[]; };
+layout(std430, binding = 10) readonly buffer Learned { float learned[]; };  // the learned model's basis
 
 #include "depth_maps.glsl"
+#define RELUME_LEARNED_BASIS
+int learnedGrid() { return int(pf[48]); }
+int learnedTerms() { return int(pf[39]); }
 #include "reflectance.glsl"
 
 // Param slots (render/gpu_relight_renderer.cpp): 0..8 camera→world rotation (rows), 9..11 centre,

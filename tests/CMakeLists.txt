@@ -15,7 +15,7 @@ add_executable(test_unit
   unit/test_raster.cpp unit/test_sample_store.cpp unit/test_fitter.cpp
   unit/test_projection.cpp unit/test_render.cpp unit/test_session.cpp
   unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp unit/test_next_light.cpp
-  unit/test_coverage_verdict.cpp unit/test_models.cpp unit/test_propagation.cpp)
+  unit/test_coverage_verdict.cpp unit/test_models.cpp unit/test_propagation.cpp unit/test_learned_basis.cpp)
 target_link_libraries(test_unit PRIVATE relume_test_support OpenMeshCore opencv_imgcodecs GTest::gtest_main relume_warnings)
 gtest_discover_tests(test_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -28,6 +28,7 @@
 #include "samples/gpu_moments.h"
 #include "samples/gpu_projection.h"
 #include "samples/moments.h"
+#include "samples/basis_learning.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
 #include "samples/propagation.h"
@@ -243,6 +244,17 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             st.counters["bytes_per_vertex"] = static_cast<double>(eq.memoryBytes()) / w->mesh.vertexCount();
         })->Unit(benchmark::kMillisecond)->Iterations(3);
     }
+    // Learning the learned model's basis (samples/basis_learning.h) from the first 20 photos:
+    // the fixed cost that model adds to a rebuild of its normal equations.
+    benchmark::RegisterBenchmark(("learn_basis/" + sizes).c_str(), [&](benchmark::State& st) {
+        samples::SampleStore first(w->mesh.vertexCount());
+        for (std::size_t i = 0; i < std::min<std::size_t>(20, w->store.photos().size()); ++i)
+            first.add(w->store.photos()[i]);
+        for (auto _ : st) {
+            const auto basis = samples::learnBasis(w->mesh, first, model::FitDomain::Srgb, {}, threads);
+            benchmark::DoNotOptimize(basis.values.data());
+        }
+    })->Unit(benchmark::kMillisecond)->Iterations(3);
     // The per-vertex fit of the largest basis model (hsh2, 27 floats) from its normal equations
     // (20 photos), on the CPU and, with a GPU device, on the GPU.
     const std::string basisFitName = "fit_basis/hsh2/" + sizes;

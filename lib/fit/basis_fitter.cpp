@@ -105,6 +105,7 @@ void fitVertices(const samples::NormalEquations& eq, const FitOptions& options, 
     const std::size_t n = eq.vertexCount();
     r.resize(eq.model(), n);
     r.domain = eq.domain();
+    r.learned = eq.learnedBasis();
     const int top = options.maxDegree == 0 ? 0 : static_cast<int>(model::modelInfo(eq.model()).levels.size()) - 1;
     parallelRanges(n, job.threads(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t v = begin; v < end; ++v) {

@@ -87,6 +87,7 @@ bool solveDegree(int d, const double* U, const double (*B)[4], double m, double 
 void FitResult::resize(model::ReflectanceModel m, std::size_t n) {
     model = m;
     domain = model::FitDomain::Linear;
+    learned = nullptr;
     coefficients.resize(n);
     state.resize(n);
     degree.resize(n);

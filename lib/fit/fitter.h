@@ -9,6 +9,7 @@
 //   under-determined  samples, but only a lower-degree polynomial was determined (stored as such)
 //   fitted            the full cubic was determined
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "base/job.h"
@@ -45,6 +46,8 @@ struct FitResult {
     std::vector<std::uint16_t> sampleCount;  // measured + borrowed; saturates at 65535
     // Of those, the samples borrowed from neighbours (samples/propagation.h); empty: none.
     std::vector<std::uint16_t> borrowed;
+    // The learned model's basis (the equations'), which evaluating the coefficients needs.
+    std::shared_ptr<const model::LearnedBasis> learned;
 
     std::size_t count(VertexState s) const;
     // Sized for n vertices of the model; storage is reused, contents are left to the caller.

@@ -42,6 +42,7 @@ Status GpuBasisFitter::fit(const samples::NormalEquations& eq, const FitOptions&
     const std::size_t n = eq.vertexCount();
     out.resize(eq.model(), n);
     out.domain = eq.domain();
+    out.learned = eq.learnedBasis();
     if (n == 0) return {};
     const int floats = info.floats();
     const std::size_t stride = eq.stride();

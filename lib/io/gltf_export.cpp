@@ -92,7 +92,8 @@ Status writeModelGltf(const std::filesystem::path& path, const PlyModel& d) {
         normal = normal.squaredNorm() > 0 ? normal.normalized() : Eigen::Vector3f::UnitZ();
         normals.insert(normals.end(), {normal.x(), normal.y(), normal.z()});
         // The preview: light and eye along the frame's normal (u = v = 0, w = 1, x = R·E = 1).
-        const auto rgb = model::evaluateLinear(d.model, d.domain, d.coefficients[v], {0, 0, 1, 1, 1});
+        const auto rgb =
+            model::evaluateLinear(d.model, d.domain, d.coefficients[v], {0, 0, 1, 1, 1}, false, 1.0f, d.learned);
         colours.insert(colours.end(), {rgb[0], rgb[1], rgb[2]});
         for (int k = 0; k < floats; ++k) coefficients[static_cast<std::size_t>(k / 4)][4 * v + k % 4] = d.coefficients[v][k];
         if (tangents) {
@@ -158,6 +159,14 @@ Status writeModelGltf(const std::filesystem::path& path, const PlyModel& d) {
         {"preview", stringValue("COLOR_0: the model lit and seen along the frame normal, linear RGB")},
         {"comments", tinygltf::Value(comments)},
         {"format_version", tinygltf::Value(1)}};
+    if (info.learnedBasis) {
+        if (!d.learned || !d.learned->valid()) return fail("internal: a learned model is exported without its basis");
+        tinygltf::Value::Array values;
+        for (const float x : d.learned->values) values.push_back(tinygltf::Value(static_cast<double>(x)));
+        relume["basis"] = tinygltf::Value(tinygltf::Value::Object{{"grid", tinygltf::Value(d.learned->grid)},
+                                                                  {"terms", tinygltf::Value(d.learned->terms)},
+                                                                  {"values", tinygltf::Value(values)}});
+    }
     out.asset.extras = tinygltf::Value(tinygltf::Value::Object{{"relume", tinygltf::Value(relume)}});
 
     std::string extension = path.extension().string();

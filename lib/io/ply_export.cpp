@@ -25,6 +25,9 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
     if (mesh.normals.size() != n) return fail("internal: the mesh has no normal per vertex");
     if (d && (d->coefficients.size() != n || d->state.size() != n || d->samples.size() != n))
         return fail("internal: PLY export arrays do not match the mesh's vertex count");
+    const bool basis = d && model::modelInfo(d->model).learnedBasis;
+    if (basis && !(d->learned && d->learned->valid() && d->learned->terms == model::modelInfo(d->model).terms))
+        return fail("internal: a learned model is exported without its basis");
     std::string out;
     out += "ply\nformat binary_little_endian 1.0\n";
     if (d) {
@@ -36,6 +39,7 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
             out += "comment relume coefficients c0..c3 of the polynomial in x = R.E per channel, " +
                    std::string(d->domain == model::FitDomain::Linear ? "linear RGB" : "sRGB values") + "\n";
         out += "comment relume state 0 unobserved, 1 under-determined, 2 fitted\n";
+        if (basis) out += "comment relume basis_grid " + std::to_string(d->learned->grid) + "\n";
         for (const auto& c : d->comments) out += "comment relume " + c + "\n";
     }
     out += "element vertex " + std::to_string(n) + "\n";
@@ -50,7 +54,13 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
         out += "property uchar relume_state\nproperty ushort relume_samples\nproperty ushort relume_borrowed\n";
     }
     out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
-    out += "property list uchar int vertex_indices\nend_header\n";
+    out += "property list uchar int vertex_indices\n";
+    const std::size_t nodes = basis ? static_cast<std::size_t>(d->learned->grid) * d->learned->grid : 0;
+    if (basis) {
+        out += "element relume_basis " + std::to_string(nodes) + "\n";
+        for (int k = 0; k < d->learned->terms; ++k) out += "property float relume_basis_p" + std::to_string(k) + "\n";
+    }
+    out += "end_header\n";
     out.reserve(out.size() + n * (6 * 4 + (d ? (floats + 3) * 4 + 5 : 0)) + mesh.triangles.size() * 13);
     for (std::size_t v = 0; v < n; ++v) {
         for (int k = 0; k < 3; ++k) put(out, mesh.positions[v][k]);
@@ -71,6 +81,8 @@ Status writePly(const std::filesystem::path& path, const model::Mesh& mesh, cons
         put(out, static_cast<std::uint8_t>(3));
         for (auto i : t) put(out, static_cast<std::int32_t>(i));
     }
+    for (std::size_t node = 0; node < nodes; ++node)
+        for (int k = 0; k < d->learned->terms; ++k) put(out, d->learned->values[k * nodes + node]);
     return writeFileAtomic(path, out);
 }
 

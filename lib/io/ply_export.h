@@ -5,7 +5,9 @@
 // coefficients (float, model::coefficientNames: `relume_r0..relume_b3` for the polynomial
 // models), `relume_state` (uchar: 0 unobserved, 1 under-determined, 2 fitted), `relume_samples`
 // (ushort), then the faces; the header says `comment relume model <name>`, the domain and the
-// formula.
+// formula. The learned model's basis (model/learned_basis.h) follows the faces as the element
+// `relume_basis`: one row per grid node (node j G + i), properties `relume_basis_p0..` (one per
+// light function), the grid size in `comment relume basis_grid G`.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -26,6 +28,7 @@ struct PlyModel {
     const std::vector<std::uint16_t>& samples;
     std::vector<std::string> comments;  // extra header comments (one line each)
     const std::vector<std::uint16_t>* borrowed = nullptr;  // per vertex, of `samples`; null: none
+    const model::LearnedBasis* learned = nullptr;  // the learned model's basis
 };
 
 Status writeModelPly(const std::filesystem::path& path, const PlyModel& data);

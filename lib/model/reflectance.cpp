@@ -27,6 +27,11 @@ const std::vector<ModelInfo>& table() {
         {ReflectanceModel::LumHsh3, "lum-hsh3", 19, true, false, true, true, {1, 4, 9, 16, 19}, 16,
          "(k_r, k_g, k_b) (sum_j c_j H_j(L) (order 3) + c16 max(x,0)^8 + c17 max(x,0)^32 + "
          "c18 max(x,0)^128)"},
+        {ReflectanceModel::Learned, "learned", 9, false, false, false, true, {1, 4, 9}, 9,
+         "sum_j c_j P_j(L), P_j: the project's j-th learned light function, bilinear on a G x G "
+         "octahedral grid of the local light (s, t) = (a + b, a - b), (a, b) = (u, v) / (|u| + |v| + "
+         "max(w, 0)); the grid is in the export",
+         true},
     };
     return models;
 }
@@ -130,7 +135,8 @@ std::optional<FitDomain> parseDomain(std::string_view name) {
     return std::nullopt;
 }
 
-void evaluateBasis(ReflectanceModel m, const BasisInput& in, float* phi, bool unshadowed) {
+void evaluateBasis(ReflectanceModel m, const BasisInput& in, float* phi, bool unshadowed,
+                   const LearnedBasis* learned) {
     switch (m) {
         case ReflectanceModel::Cubic:
         case ReflectanceModel::CosCubic: {
@@ -159,6 +165,12 @@ void evaluateBasis(ReflectanceModel m, const BasisInput& in, float* phi, bool un
             hemisphericalHarmonics(3, in.u, in.v, in.w, phi);
             specularLobes(in.x, phi + 16);
             return;
+        case ReflectanceModel::Learned:
+            if (learned && learned->terms == modelInfo(m).terms)
+                learned->evaluate(in.u, in.v, in.w, phi);
+            else
+                std::fill(phi, phi + modelInfo(m).terms, 0.0f);
+            return;
     }
 }
 
@@ -180,9 +192,10 @@ std::array<float, 3> combine(ReflectanceModel m, const Coefficients& c, const fl
 }
 
 std::array<float, 3> evaluateLinear(ReflectanceModel m, FitDomain d, const Coefficients& c,
-                                    const BasisInput& in, bool unshadowed, float scale) {
+                                    const BasisInput& in, bool unshadowed, float scale,
+                                    const LearnedBasis* learned) {
     float phi[kMaxBasis];
-    evaluateBasis(m, in, phi, unshadowed);
+    evaluateBasis(m, in, phi, unshadowed, learned);
     auto v = combine(m, c, phi);
     for (auto& x : v) {
         x = std::clamp(x, 0.0f, 1.0f);

@@ -13,6 +13,8 @@
 //   hsh1-spec    hsh1 + specular lobes max(x, 0)^8, ^32, ^128  (view dependent; 21 floats)
 //   lum-hsh3     one luminance function: HSH order 3 (16 terms) + the three lobes, times a
 //                colour (3 floats): 22 floats
+//   learned      9 light functions learned from the project's own samples, tabulated on an
+//                octahedral grid in the local frame (model/learned_basis.h; 27 floats)
 //
 // Per-channel models store channel c's coefficients at [c·K, c·K + K) (K terms); the luminance
 // model stores its K luminance coefficients, then the three channel gains. A fit domain says
@@ -23,9 +25,11 @@
 #include <string_view>
 #include <vector>
 
+#include "model/learned_basis.h"
+
 namespace relume::model {
 
-enum class ReflectanceModel { Cubic, CosCubic, Ptm, Hsh1, Hsh2, Hsh1Spec, LumHsh3 };
+enum class ReflectanceModel { Cubic, CosCubic, Ptm, Hsh1, Hsh2, Hsh1Spec, LumHsh3, Learned };
 enum class FitDomain { Linear, Srgb };
 
 constexpr int kMaxBasis = 19;          // terms of the largest basis (lum-hsh3)
@@ -57,6 +61,8 @@ struct ModelInfo {
     // (lights near the mirror direction), so the fit damps them harder (FitOptions::lobeRidge).
     int firstLobe;
     std::string_view formula;  // for exports and --help
+    // The basis is learned per project (model/learned_basis.h) and travels with the fit.
+    bool learnedBasis = false;
     int floats() const { return luminance ? terms + 3 : 3 * terms; }
 };
 
@@ -82,8 +88,9 @@ std::string_view domainName(FitDomain d);  // "linear" | "srgb"
 std::optional<FitDomain> parseDomain(std::string_view name);
 
 // The K basis values φ_j. With `unshadowed`, cosine-weighted models leave out their weight (what
-// a pixel in cast shadow is scaled from).
-void evaluateBasis(ReflectanceModel m, const BasisInput& in, float* phi, bool unshadowed = false);
+// a pixel in cast shadow is scaled from). `learned` is the learned model's basis (zeros without).
+void evaluateBasis(ReflectanceModel m, const BasisInput& in, float* phi, bool unshadowed = false,
+                   const LearnedBasis* learned = nullptr);
 
 // The model's value in its fit domain (not clamped), given the basis values.
 std::array<float, 3> combine(ReflectanceModel m, const Coefficients& c, const float* phi);
@@ -91,7 +98,8 @@ std::array<float, 3> combine(ReflectanceModel m, const Coefficients& c, const fl
 // Linear RGB: the model evaluated, clamped to [0, 1] and decoded from its domain, then times
 // `scale` (ambient light in a shadow; scale ≤ 1).
 std::array<float, 3> evaluateLinear(ReflectanceModel m, FitDomain d, const Coefficients& c,
-                                    const BasisInput& in, bool unshadowed = false, float scale = 1.0f);
+                                    const BasisInput& in, bool unshadowed = false, float scale = 1.0f,
+                                    const LearnedBasis* learned = nullptr);
 
 // The paper's cubic (used by the moments fit and its tests).
 inline float evalCubic(const float* c, float x) { return c[0] + x * (c[1] + x * (c[2] + x * c[3])); }

@@ -8,6 +8,7 @@
 #include "fit/basis_fitter.h"
 #include "model/color.h"
 #include "raster/views.h"
+#include "samples/basis_learning.h"
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 
@@ -56,9 +57,11 @@ struct PhotoErrors {
     explicit PhotoErrors(std::size_t photos) : squared(photos, 0.0), values(photos, 0) {}
 };
 
-// k-fold errors of one candidate on one vertex's samples, added to `e`.
+// k-fold errors of one candidate on one vertex's samples, added to `e`. `foldBases`: for the
+// learned model, the basis learned without each fold's photos (empty for the other models).
 void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vector<HeldSample>& samples,
-                 int folds, const fit::FitOptions& fo, PhotoErrors& e) {
+                 int folds, const fit::FitOptions& fo, const std::vector<model::LearnedBasis>& foldBases,
+                 PhotoErrors& e) {
     const auto& info = model::modelInfo(m);
     const int k = info.terms;
     // The polynomial models are fitted on lit samples only and render 0 in attached or cast shadow
@@ -70,19 +73,32 @@ void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vecto
     std::vector<std::array<double, 3>> y(samples.size());
     std::vector<std::uint32_t> foldCount(folds, 0);
     std::uint32_t used = 0;
+    auto evaluate = [&](const model::LearnedBasis* basis) {
+        for (std::size_t i = 0; i < samples.size(); ++i) model::evaluateBasis(m, samples[i].in, &phi[i * k], false, basis);
+    };
+    const bool perFold = info.learnedBasis;
+    if (!perFold) evaluate(nullptr);
     for (std::size_t i = 0; i < samples.size(); ++i) {
-        model::evaluateBasis(m, samples[i].in, &phi[i * k]);
         samples::sampleInDomain(samples[i].rgb, d, y[i].data());
         if (!trains(samples[i])) continue;
-        samples::addSampleToRow(all.data(), k, &phi[i * k], y[i].data(), +1.0);
+        if (!perFold) samples::addSampleToRow(all.data(), k, &phi[i * k], y[i].data(), +1.0);
         ++foldCount[samples[i].fold];
         ++used;
     }
     for (int f = 0; f < folds; ++f) {
-        row = all;
-        for (std::size_t i = 0; i < samples.size(); ++i)
-            if (samples[i].fold == f && trains(samples[i]))
-                samples::addSampleToRow(row.data(), k, &phi[i * k], y[i].data(), -1.0);
+        if (perFold) {
+            // A basis per fold: the rows are summed afresh from the other folds' samples.
+            evaluate(&foldBases[f]);
+            std::fill(row.begin(), row.end(), 0.0);
+            for (std::size_t i = 0; i < samples.size(); ++i)
+                if (samples[i].fold != f && trains(samples[i]))
+                    samples::addSampleToRow(row.data(), k, &phi[i * k], y[i].data(), +1.0);
+        } else {
+            row = all;
+            for (std::size_t i = 0; i < samples.size(); ++i)
+                if (samples[i].fold == f && trains(samples[i]))
+                    samples::addSampleToRow(row.data(), k, &phi[i * k], y[i].data(), -1.0);
+        }
         const auto fit = fit::fitBasisRow(m, row.data(), used - foldCount[f], fo);
         for (std::size_t i = 0; i < samples.size(); ++i) {
             if (samples[i].fold != f) continue;
@@ -100,6 +116,30 @@ void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vecto
             }
         }
     }
+}
+
+// The learned model's basis without each fold's photos, learned from the scored vertices'
+// samples in `domain`: a held-out photo never shapes the basis that predicts it.
+std::vector<model::LearnedBasis> foldBases(model::ReflectanceModel m, model::FitDomain domain,
+                                           const std::vector<std::vector<HeldSample>>& held, int folds,
+                                           const Job& job) {
+    std::vector<model::LearnedBasis> bases;
+    samples::BasisLearningOptions options;
+    options.terms = model::modelInfo(m).terms;
+    for (int f = 0; f < folds; ++f) {
+        job.checkCancelled();
+        std::vector<std::vector<samples::LightSample>> teaching(held.size());
+        double y[3];
+        for (std::size_t v = 0; v < held.size(); ++v)
+            for (const HeldSample& h : held[v]) {
+                if (h.fold == f) continue;
+                samples::sampleInDomain(h.rgb, domain, y);
+                teaching[v].push_back({h.in.u, h.in.v, h.in.w,
+                                       {static_cast<float>(y[0]), static_cast<float>(y[1]), static_cast<float>(y[2])}});
+            }
+        bases.push_back(samples::learnBasis(teaching, options, job.threads()));
+    }
+    return bases;
 }
 
 }  // namespace
@@ -157,12 +197,15 @@ Expected<model::ModelSelection> scoreModels(Session& s, const ModelSelectionOpti
     for (std::size_t c = 0; c < candidates.size(); ++c) {
         job.checkCancelled();
         job.report(static_cast<double>(c) / candidates.size(), "choosing the model");
+        const auto bases = model::modelInfo(candidates[c].first).learnedBasis
+                               ? foldBases(candidates[c].first, candidates[c].second, held, o.folds, job)
+                               : std::vector<model::LearnedBasis>{};
         std::mutex mutex;
         PhotoErrors total(photos);
         parallelRanges(held.size(), job.threads(), [&](std::size_t b, std::size_t e) {
             PhotoErrors local(photos);
             for (std::size_t i = b; i < e; ++i)
-                vertexError(candidates[c].first, candidates[c].second, held[i], o.folds, o.fit, local);
+                vertexError(candidates[c].first, candidates[c].second, held[i], o.folds, o.fit, bases, local);
             std::lock_guard lock(mutex);
             for (std::size_t p = 0; p < photos; ++p) {
                 total.squared[p] += local.squared[p];

@@ -4,7 +4,8 @@
 // i mod k), never touching control photos. For each fold the candidate is fitted on the other
 // folds' samples and predicts the held-out ones; the score is the mean over the photos of each
 // photo's PSNR of those predictions on sRGB-encoded values (what validation reports for control
-// photos). Ten folds by default: each fit then misses a tenth of the lights, close to the
+// photos). The learned model learns its basis once per fold, from the other folds' samples of
+// the scored vertices (samples/basis_learning.h). Ten folds by default: each fit then misses a tenth of the lights, close to the
 // final fit, so that richer models are not penalised for the folds' missing photos. Scoring runs on an even subset of the vertices
 // (every s-th, at most `maxVertices`), which is enough to rank models and keeps `auto` a few
 // seconds on dense meshes. The best candidate becomes the project's model, with the record.

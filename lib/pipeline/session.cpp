@@ -583,7 +583,7 @@ Status Session::refreshMoments(const Job& job) {
     const model::Settings& settings = m_project.settings;
     if (!usesMoments()) {
         if (m_momentsValid && m_equations.model() == settings.model && m_equations.domain() == settings.domain &&
-            m_equations.vertexCount() == m_mesh.vertexCount())
+            m_equations.vertexCount() == m_mesh.vertexCount() && !m_equations.basisOutgrown(m_store))
             return {};
         m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
         m_moments = samples::Moments();  // only one set of accumulators is held

@@ -80,8 +80,13 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
                          options.unobservedColour[1], options.unobservedColour[2]});
     for (const int value : {camera.width, camera.height, static_cast<int>(fit.model), info.terms, floats,
                             info.luminance ? 1 : 0, fit.domain == model::FitDomain::Srgb ? 1 : 0, fitsShadows ? 1 : 0,
-                            shadowTest ? 1 : 0, shadowSize, camera.hasDistortion() ? 1 : 0, resident ? 1 : 0})
+                            shadowTest ? 1 : 0, shadowSize, camera.hasDistortion() ? 1 : 0, resident ? 1 : 0,
+                            fit.learned ? fit.learned->grid : 0})
         pf.push_back(static_cast<float>(value));
+    // The learned model's basis (one float for the others: a buffer is bound either way).
+    if (info.learnedBasis && !(fit.learned && fit.learned->valid() && fit.learned->terms == info.terms))
+        return fail("internal: a learned model is rendered without its basis");
+    const std::vector<float> learned = info.learnedBasis ? fit.learned->values : std::vector<float>{0.0f};
     const std::size_t pixels = static_cast<std::size_t>(camera.width) * camera.height;
     auto undistortedBuffer = gpu::uploadBuffer(undistorted.data(), undistorted.size() * sizeof(float));
     auto coefficientBuffer = gpu::uploadBuffer(coefficients.data(), coefficients.size() * sizeof(float));
@@ -89,7 +94,8 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
     auto params = gpu::uploadBuffer(pf.data(), pf.size() * sizeof(float));
     auto colour = gpu::Buffer::create(std::max<std::size_t>(pixels, 1) * 4 * sizeof(float));
     auto modelled = gpu::Buffer::create(std::max<std::size_t>(pixels, 1) * sizeof(std::uint32_t));
-    for (auto* b : {&undistortedBuffer, &coefficientBuffer, &stateBuffer, &params, &colour, &modelled})
+    auto learnedBuffer = gpu::uploadBuffer(learned.data(), learned.size() * sizeof(float));
+    for (auto* b : {&undistortedBuffer, &coefficientBuffer, &stateBuffer, &params, &colour, &modelled, &learnedBuffer})
         if (!*b) return std::unexpected(b->error());
     m_mesh.vertices().bindStorage(0);
     m_mesh.triangles().bindStorage(1);
@@ -106,6 +112,7 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
     params->bindStorage(7);
     colour->bindStorage(8);
     modelled->bindStorage(9);
+    learnedBuffer->bindStorage(10);
     m_shade.dispatch(pixels);
 
     RenderResult out;

@@ -67,8 +67,9 @@ RenderResult renderRelit(const model::Mesh& mesh, const fit::FitResult& fit,
                 const Eigen::Vector3f local = model::tangentFrame(frameNormal.normalized()).local(l);
                 const model::BasisInput in{local.x(), local.y(), local.z(), samples::reflectedDotEye(n, l, e), n.dot(l)};
                 const bool lit = fitsShadows || (in.nl > 0 && (!shadow || shadow->unoccluded(hit->point, n)));
-                const auto rgb = lit ? model::evaluateLinear(fit.model, fit.domain, c, in)
-                                     : model::evaluateLinear(fit.model, fit.domain, c, in, true, ambient);
+                const auto* learned = fit.learned.get();
+                const auto rgb = lit ? model::evaluateLinear(fit.model, fit.domain, c, in, false, 1.0f, learned)
+                                     : model::evaluateLinear(fit.model, fit.domain, c, in, true, ambient, learned);
                 row[x] = cv::Vec4f(rgb[0], rgb[1], rgb[2], 1.0f);
                 const bool allObserved = fit.state[tri[0]] != fit::VertexState::Unobserved &&
                                          fit.state[tri[1]] != fit::VertexState::Unobserved &&

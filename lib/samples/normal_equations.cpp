@@ -5,6 +5,7 @@
 
 #include "base/parallel.h"
 #include "model/color.h"
+#include "samples/basis_learning.h"
 #include "samples/moments.h"
 
 namespace relume::samples {
@@ -73,7 +74,8 @@ void NormalEquations::accumulate(const model::Mesh& mesh, const PhotoSamples& ph
     float phi[model::kMaxBasis];
     double y[3];
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
-        model::evaluateBasis(m_model, basisInput(mesh, v, photo.cameraCenter(), photo.light()), phi);
+        model::evaluateBasis(m_model, basisInput(mesh, v, photo.cameraCenter(), photo.light()), phi, false,
+                             m_learned.get());
         sampleInDomain(rgb[i], m_domain, y);
         addSampleToRow(m_data.data() + v * m_stride, m_terms, phi, y, sign);
         m_counts[v] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
@@ -81,8 +83,23 @@ void NormalEquations::accumulate(const model::Mesh& mesh, const PhotoSamples& ph
 }
 
 void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain domain, const model::Mesh& mesh,
-                              const SampleStore& store, int threads) {
+                              const SampleStore& store, int threads,
+                              std::shared_ptr<const model::LearnedBasis> learned) {
     reset(model, domain, mesh.vertexCount());
+    m_learned = nullptr;
+    m_learnedFromPhotos = store.photos().size();
+    if (model::modelInfo(model).learnedBasis) {
+        BasisLearningOptions options;
+        options.terms = m_terms;
+        if (!learned) {
+            auto basis = learnBasis(mesh, store, domain, options, threads);
+            // No sample at all: every vertex is unobserved; a constant basis keeps the fit,
+            // renders and exports well formed.
+            if (!basis.valid()) basis = model::LearnedBasis::constant(m_terms);
+            learned = std::make_shared<const model::LearnedBasis>(std::move(basis));
+        }
+        m_learned = std::move(learned);
+    }
     const auto order = accumulationOrder(store);
     parallelRanges(
         vertexCount(), threads,
@@ -93,6 +110,11 @@ void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain do
             }
         },
         64);
+}
+
+bool NormalEquations::basisOutgrown(const SampleStore& store) const {
+    const std::size_t now = store.photos().size();
+    return m_learned && now >= m_learnedFromPhotos + 2 && 4 * now >= 5 * m_learnedFromPhotos;
 }
 
 void NormalEquations::add(const model::Mesh& mesh, const PhotoSamples& photo, int threads) {
@@ -112,7 +134,8 @@ void NormalEquations::addBorrowed(const model::Mesh& mesh, const SampleStore& st
         double y[3];
         forEachBorrowed(propagation, begin, end, [&](std::size_t p, const BorrowedSample& b) {
             const PhotoSamples& photo = store.photos()[p];
-            model::evaluateBasis(m_model, basisInput(mesh, b.origin, photo.cameraCenter(), photo.light()), phi);
+            model::evaluateBasis(m_model, basisInput(mesh, b.origin, photo.cameraCenter(), photo.light()), phi,
+                                 false, m_learned.get());
             sampleInDomain(photo.rgb()[photo.indexOf(b.origin)], m_domain, y);
             addSampleToRow(m_data.data() + b.vertex * m_stride, m_terms, phi, y, sign);
             m_counts[b.vertex] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);

@@ -7,6 +7,7 @@
 // after each photo stays O(vertices). For the polynomial models in linear RGB the moments
 // (samples/moments.h) hold the same system in 19 numbers, which the GPU twin also uses.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "model/mesh.h"
@@ -32,8 +33,11 @@ class NormalEquations {
 public:
     NormalEquations() = default;
 
+    // For the learned model, the basis is learned from `store` first (samples/basis_learning.h),
+    // unless one is given; later add() and subtract() keep it.
     void rebuild(model::ReflectanceModel model, model::FitDomain domain, const model::Mesh& mesh,
-                 const SampleStore& store, int threads);
+                 const SampleStore& store, int threads,
+                 std::shared_ptr<const model::LearnedBasis> learned = nullptr);
     void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     // Borrowed samples added (+1) or taken out (−1), with the origin's basis input and colour
@@ -44,6 +48,12 @@ public:
     model::ReflectanceModel model() const { return m_model; }
     model::FitDomain domain() const { return m_domain; }
     int terms() const { return m_terms; }
+    // The learned model's basis (null for the other models).
+    const std::shared_ptr<const model::LearnedBasis>& learnedBasis() const { return m_learned; }
+    // Whether the store has grown since the basis was learned (by a quarter of its photos, and
+    // at least 2) enough to learn it again: rebuilding then keeps the refits after each photo
+    // O(vertices) amortised, while a basis learned from the first few photos does not stay.
+    bool basisOutgrown(const SampleStore& store) const;
     std::size_t vertexCount() const { return m_counts.size(); }
     // Vertex v's numbers: the packed upper triangle of G, then b_r, b_g, b_b.
     const double* row(std::size_t v) const { return m_data.data() + v * m_stride; }
@@ -63,6 +73,8 @@ private:
     std::size_t m_stride = 0;
     std::vector<double> m_data;
     std::vector<std::uint32_t> m_counts;
+    std::shared_ptr<const model::LearnedBasis> m_learned;
+    std::size_t m_learnedFromPhotos = 0;
 };
 
 }  // namespace relume::samples

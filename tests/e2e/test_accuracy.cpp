@@ -101,6 +101,29 @@ TEST(Accuracy, RtiProtocolAutoReachesRelightLabsBestOnItem9) {
     EXPECT_EQ(chosen.unobserved, 0u);  // every pixel, borders included, has a model
 }
 
+TEST(Accuracy, TheLearnedBasisReachesRelightLabsDataDrivenBasesOnItems3And5) {
+    // Where RelightLab's data-driven bases win (its RBF on item3's gold leaf, 27.11 dB; its
+    // bilinear basis on item5, 31.73 dB) and no fixed basis here reaches them (hsh2 / srgb:
+    // 23.58 and 29.52 dB), auto must choose the learned basis and reach them.
+    const std::pair<const char*, double> sets[] = {{"item3", 27.11}, {"item5", 31.73}};
+    for (const auto& [item, target] : sets) {
+        test::TempDir dir;
+        auto r = pipeline::runRtiProtocol(dir / item, test::dataPath(std::string("realrti/") + item),
+                                          {{model::ReflectanceModel::Hsh2, model::FitDomain::Srgb}}, true);
+        ASSERT_TRUE(r) << r.error().message;
+        ASSERT_EQ(r->candidates.size(), 2u);
+        const auto& hsh2 = r->candidates[0];
+        const auto& chosen = r->candidates[1];
+        std::cout << item << ", RTI protocol: hsh2/srgb " << hsh2.psnrSrgb << " dB, auto ("
+                  << model::modelName(chosen.model) << "/" << model::domainName(chosen.domain) << ") "
+                  << chosen.psnrSrgb << " dB, target " << target << " dB\n";
+        EXPECT_EQ(chosen.model, model::ReflectanceModel::Learned) << item;
+        EXPECT_GE(chosen.psnrSrgb, target) << item;
+        EXPECT_GE(chosen.psnrSrgb, hsh2.psnrSrgb + 1.5) << item;
+        EXPECT_EQ(chosen.unobserved, 0u) << item;
+    }
+}
+
 TEST(Accuracy, TwoViewsPredictEachViewWithinOneDbOfThatViewAlone) {
     // View dependence: one model fitted on two viewpoints 30° apart predicts each view's control
     // photos within 1 dB of a model fitted on that view alone (both chosen by `auto`).

@@ -3,6 +3,9 @@
 // the JSON, the PLY's properties per model, and bad input (unknown names, too few photos for
 // auto) refused with the project unchanged.
 #include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <cstring>
 
 #include "cli_run.h"
 #include "support/test_support.h"
@@ -49,7 +52,7 @@ TEST(CliModels, AutoChoosesByCrossValidationAndBeatsThePapersCubic) {
     const auto& sel = fit["model_selection"];
     ASSERT_TRUE(sel.is_object()) << fit.dump();
     EXPECT_EQ(sel["folds"], 10);
-    ASSERT_EQ(sel["scores"].size(), 14u);  // 7 models × 2 domains
+    ASSERT_EQ(sel["scores"].size(), 16u);  // 8 models × 2 domains
     for (std::size_t i = 1; i < sel["scores"].size(); ++i)
         EXPECT_GE(sel["scores"][i - 1]["held_out_psnr_srgb"].get<double>(), sel["scores"][i]["held_out_psnr_srgb"].get<double>());
     EXPECT_EQ(fit["model"], sel["scores"][0]["model"]);
@@ -93,6 +96,45 @@ TEST(CliModels, AutoChoosesByCrossValidationAndBeatsThePapersCubic) {
     EXPECT_EQ(doc["asset"]["extras"]["relume"]["coefficients"].size(), 27u);
     EXPECT_EQ(doc["buffers"][0]["uri"].get<std::string>().rfind("data:application/octet-stream;base64,", 0), 0u);
     expectRefusedUnchanged({"export", ps}, p.project, "give --ply F.ply, --gltf F.glb");
+
+    // The learned model: its basis, learned from the project's samples, travels in both exports,
+    // after the faces as the PLY element relume_basis and in the glTF's extras, value for value.
+    auto learned = relumeJson({"fit", ps, "--model", "learned", "--domain", "srgb", "--json"});
+    EXPECT_EQ(learned["model"], "learned");
+    EXPECT_EQ(learned["floats_per_vertex"], 27);
+    EXPECT_GT(relumeJson({"validate", ps, "--json"})["mean_psnr_srgb"].get<double>(), cubicPsnr + 2.0);
+    const fs::path learnedPly = p.dir / "learned.ply", learnedGlb = p.dir / "learned.glb";
+    ASSERT_EQ(runRelume({"export", ps, "--ply", learnedPly.string(), "--gltf", learnedGlb.string()}).exitCode, 0);
+    const std::string plyBytes = test::readText(learnedPly);
+    const std::size_t end = plyBytes.find("end_header\n");
+    const std::string plyHeader = plyBytes.substr(0, end);
+    for (const char* line : {"comment relume model learned\n", "comment relume basis_grid 16\n",
+                             "element relume_basis 256\n", "property float relume_basis_p0\n",
+                             "property float relume_basis_p8\n", "property float relume_learned_b8\n"})
+        EXPECT_NE(plyHeader.find(line), std::string::npos) << line;
+    EXPECT_LT(plyHeader.find("element face"), plyHeader.find("element relume_basis"));
+    // The basis is the file's last 256 × 9 floats; node-major there, function-major in the glTF.
+    ASSERT_GT(plyBytes.size(), 256u * 9u * 4u);
+    std::vector<float> plyBasis(256 * 9);
+    std::memcpy(plyBasis.data(), plyBytes.data() + plyBytes.size() - plyBasis.size() * 4, plyBasis.size() * 4);
+    tinygltf::Model glb;
+    tinygltf::TinyGLTF loader;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&glb, &err, &warn, learnedGlb.string())) << err;
+    const auto& relume = glb.asset.extras.Get("relume");
+    EXPECT_EQ(relume.Get("model").Get<std::string>(), "learned");
+    const auto& basis = relume.Get("basis");
+    EXPECT_EQ(basis.Get("grid").GetNumberAsInt(), 16);
+    EXPECT_EQ(basis.Get("terms").GetNumberAsInt(), 9);
+    ASSERT_EQ(basis.Get("values").ArrayLen(), 256u * 9u);
+    double energy = 0;
+    for (int k = 0; k < 9; ++k)
+        for (int node = 0; node < 256; ++node) {
+            const float v = static_cast<float>(basis.Get("values").Get(k * 256 + node).GetNumberAsDouble());
+            ASSERT_FLOAT_EQ(v, plyBasis[node * 9 + k]) << k << " " << node;
+            if (k == 0) energy += v * v;
+        }
+    EXPECT_NEAR(energy / 256, 1.0, 1e-3);  // RMS 1 over the grid
 }
 
 TEST(CliModels, BadModelRequestsAreRefusedAndChangeNothing) {

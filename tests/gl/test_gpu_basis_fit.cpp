@@ -30,10 +30,11 @@ TEST(GpuBasisFit, EveryBasisModelEqualsTheCpuInBothDomains) {
             EXPECT_GT(cpu.count(fit::VertexState::Unobserved), 0u);
             test::expectSameFit(cpu, gpu);
             EXPECT_EQ(cpu.domain, gpu.domain);
+            EXPECT_EQ(gpu.learned, eq.learnedBasis());  // the learned model's basis travels with the fit
             ++models;
         }
     }
-    EXPECT_EQ(models, 10);  // ptm, hsh1, hsh2, hsh1-spec, lum-hsh3 in two domains
+    EXPECT_EQ(models, 12);  // ptm, hsh1, hsh2, hsh1-spec, lum-hsh3, learned in two domains
 }
 
 TEST(GpuBasisFit, ASmallBudgetFitsInChunksWithTheSameResult) {

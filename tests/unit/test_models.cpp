@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -71,9 +72,28 @@ model::Coefficients smallCoefficients(model::ReflectanceModel m, unsigned seed) 
     return c;
 }
 
+// The learned model's basis in these tests: low-order polynomials of the octahedral (s, t)
+// tabulated on an 8 × 8 grid; their bilinear reading is the truth.
+const std::shared_ptr<const model::LearnedBasis>& polynomialBasis() {
+    static const std::shared_ptr<const model::LearnedBasis> basis = [] {
+        auto b = std::make_shared<model::LearnedBasis>();
+        b->grid = 8;
+        b->terms = 9;
+        b->values.resize(9 * 64);
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i) {
+                const float s = -1 + 2.0f * i / 7, t = -1 + 2.0f * j / 7;
+                const float f[9] = {1, s, t, s * s, s * t, t * t, s * s * s, s * s * t, s * t * t};
+                for (int k = 0; k < 9; ++k) b->values[k * 64 + j * 8 + i] = f[k];
+            }
+        return b;
+    }();
+    return basis;
+}
+
 std::array<float, 3> domainValue(model::ReflectanceModel m, const model::Coefficients& c, const model::BasisInput& in) {
     float phi[model::kMaxBasis];
-    model::evaluateBasis(m, in, phi);
+    model::evaluateBasis(m, in, phi, false, polynomialBasis().get());
     return model::combine(m, c, phi);
 }
 
@@ -147,10 +167,11 @@ TEST(Models, EveryModelRecoversItsOwnCoefficientsFromExactSamples) {
         const auto store = storeOf(mesh, center, 60, [&](std::uint32_t, const model::BasisInput& in) {
             return domainValue(m, truth, in);
         });
-        samples::NormalEquations eq;
-        eq.rebuild(m, model::FitDomain::Linear, mesh, store, 2);
-        const auto fit = fit::fitVertices(eq);
         const auto& info = model::modelInfo(m);
+        samples::NormalEquations eq;
+        eq.rebuild(m, model::FitDomain::Linear, mesh, store, 2, info.learnedBasis ? polynomialBasis() : nullptr);
+        const auto fit = fit::fitVertices(eq);
+        EXPECT_EQ(fit.learned.get(), info.learnedBasis ? polynomialBasis().get() : nullptr) << info.name;
         std::size_t compared = 0;
         double worst = 0;
         const bool lobes = info.firstLobe < info.terms;
@@ -273,4 +294,66 @@ TEST(Models, TheSrgbDomainFitsEncodedValuesAndRendersThemDecoded) {
         const auto back = model::evaluateLinear(fit.model, fit.domain, fit.coefficients[v], in);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(back[c], linear[c], 5e-4);
     }
+}
+
+TEST(Models, TheLearnedModelLearnsItsBasisFromTheStoreAndAgainAsPhotosAccumulate) {
+    // Vertices mixing three light functions of their frame's light (ambient, Lambert, a lobe
+    // towards +u) with weights of their own: the learned model carries all three.
+    const auto mesh = synth::makeIcosphere(2);
+    const Eigen::Vector3f center(0.3f, -0.2f, 6.0f);
+    auto shade = [&](std::uint32_t v, const model::BasisInput& in) {
+        const float w = std::max(in.w, 0.0f), lobe = std::pow(std::max(in.u, 0.0f), 3.0f);
+        const float a = 0.2f + 0.1f * static_cast<float>(v % 3), b = 0.3f + 0.2f * static_cast<float>(v % 5) / 4;
+        const float c = 0.3f * static_cast<float>(v % 7) / 6;
+        return std::array<float, 3>{a + b * w + c * lobe, a + 0.8f * b * w, 0.5f * a + b * w + 0.5f * c * lobe};
+    };
+    const auto store = storeOf(mesh, center, 60, shade, 4);
+    samples::NormalEquations eq;
+    eq.rebuild(model::ReflectanceModel::Learned, model::FitDomain::Linear, mesh, store, 2);
+    ASSERT_TRUE(eq.learnedBasis() && eq.learnedBasis()->valid());
+    const auto fit = fit::fitVertices(eq);
+    double worst = 0, squared = 0;
+    std::size_t compared = 0, values = 0;
+    for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
+        if (fit.state[v] != fit::VertexState::Fitted || eq.sampleCount(v) < 30) continue;
+        ++compared;
+        for (int s = 0; s < 10; ++s) {
+            const float a = 0.7f * s + 0.2f, e = 0.3f + 0.1f * s;
+            const Eigen::Vector3f l(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+            if (mesh.normals[v].dot(l) <= 0.3f) continue;  // within the lights the fit saw
+            const auto in = samples::basisInput(mesh, v, center, l);
+            const auto want = shade(static_cast<std::uint32_t>(v), in);
+            const auto got = model::evaluateLinear(fit.model, fit.domain, fit.coefficients[v], in, false, 1.0f,
+                                                   fit.learned.get());
+            for (int c = 0; c < 3; ++c) {
+                const double err = std::abs(want[c] - got[c]);
+                worst = std::max(worst, err);
+                squared += err * err;
+                ++values;
+            }
+        }
+    }
+    const double rms = std::sqrt(squared / static_cast<double>(std::max<std::size_t>(values, 1)));
+    std::cout << "learned from the store, at new lights: RMS " << rms << ", worst " << worst << "\n";
+    EXPECT_GT(compared, mesh.vertexCount() / 5);
+    EXPECT_LT(rms, 0.02);
+    // Photos added one by one keep the basis until they are a quarter more than it was learned
+    // from; then the session rebuilds (Session::refreshMoments).
+    samples::SampleStore grown(mesh.vertexCount());
+    for (const auto& photo : store.photos()) grown.add(photo);
+    const auto more = storeOf(mesh, center, 15, shade, 9);
+    for (int i = 0; i < 15; ++i) {
+        auto photo = more.photos()[i];
+        samples::PhotoSamples renumbered = samples::PhotoSamples::fromParts(
+            100 + i, mesh.vertexCount(), photo.cameraCenter(), photo.light(), photo.bits(), photo.rgb());
+        grown.add(renumbered);
+        eq.add(mesh, grown.photos().back(), 2);
+        EXPECT_EQ(eq.basisOutgrown(grown), grown.photos().size() >= 75) << grown.photos().size();
+    }
+    EXPECT_EQ(eq.learnedBasis().get(), fit.learned.get());  // add() never swaps the basis
+    // Without any sample, a constant basis: every vertex unobserved, nothing ill-formed.
+    samples::NormalEquations empty;
+    empty.rebuild(model::ReflectanceModel::Learned, model::FitDomain::Srgb, mesh, samples::SampleStore(mesh.vertexCount()), 1);
+    ASSERT_TRUE(empty.learnedBasis() && empty.learnedBasis()->valid());
+    EXPECT_EQ(fit::fitVertices(empty).count(fit::VertexState::Unobserved), mesh.vertexCount());
 }
