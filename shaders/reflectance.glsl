@@ -64,7 +64,7 @@ void learnedBasis(vec3 local, inout float phi[kMaxBasis]) {
     const int grid = learnedGrid();
     const float w = max(local.z, 0.0);
     const float norm = abs(local.x) + abs(local.y) + w;
-    const float a = norm > 0.0 ? local.x / norm : 0.0, b = norm > 0.0 ? local.y / norm : 0.0;
+    const float a = norm > 0.0 ? local.x / norm : 1.0, b = norm > 0.0 ? local.y / norm : 0.0;
     const float last = float(grid - 1);
     const float fs = (clamp(a + b, -1.0, 1.0) + 1.0) * 0.5 * last;
     const float ft = (clamp(a - b, -1.0, 1.0) + 1.0) * 0.5 * last;

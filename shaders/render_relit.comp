@@ -30,7 +30,8 @@ int learnedTerms() { return int(pf[39]); }
 // offset, 25 slope scale, 26 max tan, 27 shadow constant bias, 28 ambient, 29..32 fx fy cx cy,
 // 33..35 unobserved colour; then small integers: 36 width, 37 height, 38 model, 39 terms,
 // 40 floats, 41 luminance, 42 srgb domain, 43 fits shadows, 44 shadow map, 45 shadow size,
-// 46 distortion, 47 states are the GPU fitter's degrees (int, −1: unobserved).
+// 46 distortion, 47 states are the GPU fitter's degrees (int, −1: unobserved), 48 the learned
+// model's grid G (its G² × terms values in `learned`).
 vec3 pfVec(int i) { return vec3(pf[i], pf[i + 1], pf[i + 2]); }
 int pint(int i) { return int(pf[i]); }
 

@@ -160,7 +160,8 @@ Status writeModelGltf(const std::filesystem::path& path, const PlyModel& d) {
         {"comments", tinygltf::Value(comments)},
         {"format_version", tinygltf::Value(1)}};
     if (info.learnedBasis) {
-        if (!d.learned || !d.learned->valid()) return fail("internal: a learned model is exported without its basis");
+        if (!d.learned || !d.learned->valid() || d.learned->terms != info.terms)
+            return fail("internal: a learned model is exported without its basis");
         tinygltf::Value::Array values;
         for (const float x : d.learned->values) values.push_back(tinygltf::Value(static_cast<double>(x)));
         relume["basis"] = tinygltf::Value(tinygltf::Value::Object{{"grid", tinygltf::Value(d.learned->grid)},

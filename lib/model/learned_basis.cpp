@@ -8,7 +8,8 @@ namespace relume::model {
 OctahedralCell octahedralCell(int grid, float u, float v, float w) {
     w = std::max(w, 0.0f);
     const float norm = std::abs(u) + std::abs(v) + w;
-    const float a = norm > 0 ? u / norm : 0.0f, b = norm > 0 ? v / norm : 0.0f;
+    // Straight below the surface (no horizon direction): the horizon along +u.
+    const float a = norm > 0 ? u / norm : 1.0f, b = norm > 0 ? v / norm : 0.0f;
     const float last = static_cast<float>(grid - 1);
     const float fs = (std::clamp(a + b, -1.0f, 1.0f) + 1.0f) * 0.5f * last;
     const float ft = (std::clamp(a - b, -1.0f, 1.0f) + 1.0f) * 0.5f * last;

@@ -4,11 +4,12 @@
 // (samples/basis_learning.h) instead of fixed in advance. Each function is tabulated on a
 // G × G grid over the octahedral map of the hemisphere in the vertex's local frame and read by
 // bilinear interpolation, as RelightLab's "bilinear" basis is (there in the image's frame):
-//   (u, v, w) the light in the local frame, w clamped to ≥ 0 (below the horizon: the horizon),
+//   (u, v, w) the light in the local frame, w clamped to ≥ 0 (below the horizon: the horizon;
+//   straight below, u = v = 0: the horizon along +u),
 //   a = u / (|u| + |v| + w), b = v / (|u| + |v| + w), s = a + b, t = a − b, both in [−1, 1],
 //   node (i, j) at s = −1 + 2i / (G − 1), t = −1 + 2j / (G − 1), values[k G² + j G + i].
-// The functions are ordered by the share of the samples' energy they carry, so the leading
-// ones make the model's lower levels.
+// The functions are ordered by how much of the vertices' smoothed light functions they carry
+// (the eigenvalues of samples/basis_learning.h), so the leading ones make the lower levels.
 #include <vector>
 
 namespace relume::model {

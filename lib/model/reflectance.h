@@ -33,7 +33,7 @@ enum class ReflectanceModel { Cubic, CosCubic, Ptm, Hsh1, Hsh2, Hsh1Spec, LumHsh
 enum class FitDomain { Linear, Srgb };
 
 constexpr int kMaxBasis = 19;          // terms of the largest basis (lum-hsh3)
-constexpr int kMaxCoefficients = 27;   // floats per vertex of the largest model (hsh2)
+constexpr int kMaxCoefficients = 27;   // floats per vertex of the largest models (hsh2, learned)
 using Coefficients = std::array<float, kMaxCoefficients>;
 
 // What the basis functions read of one sample or one rendered pixel.

@@ -5,10 +5,13 @@
 // folds' samples and predicts the held-out ones; the score is the mean over the photos of each
 // photo's PSNR of those predictions on sRGB-encoded values (what validation reports for control
 // photos). The learned model learns its basis once per fold, from the other folds' samples of
-// the scored vertices (samples/basis_learning.h). Ten folds by default: each fit then misses a tenth of the lights, close to the
-// final fit, so that richer models are not penalised for the folds' missing photos. Scoring runs on an even subset of the vertices
-// (every s-th, at most `maxVertices`), which is enough to rank models and keeps `auto` a few
-// seconds on dense meshes. The best candidate becomes the project's model, with the record.
+// the scored vertices (samples/basis_learning.h). Ten folds by default: each fit then misses a
+// tenth of the lights, close to the final fit, so that richer models are not penalised for the
+// folds' missing photos. Scoring runs on an even subset of the vertices (every s-th, at most
+// `maxVertices`), which is enough to rank models and bounds the time on dense meshes (18 s for
+// the 16 candidates on RealRTI item5, 107,548 vertices and 41 fit photos, 2 threads, of which
+// `learned` in its two domains learns 20 bases). The best candidate becomes the project's model,
+// with the record.
 #include <vector>
 
 #include "base/error.h"

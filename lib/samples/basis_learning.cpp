@@ -143,7 +143,8 @@ model::LearnedBasis learnBasis(const std::vector<std::vector<LightSample>>& vert
 
 model::LearnedBasis learnBasis(const model::Mesh& mesh, const SampleStore& store, model::FitDomain domain,
                                const BasisLearningOptions& o, int threads) {
-    // Twice the vertices asked for are read, so that those with too few samples can be left out.
+    // Two to four times the vertices asked for are read, so that those with too few samples can
+    // be left out.
     const std::size_t count = mesh.vertexCount();
     const std::size_t stride = std::max<std::size_t>(1, count / std::max<std::size_t>(2 * o.maxVertices, 1));
     std::vector<std::uint32_t> picked;

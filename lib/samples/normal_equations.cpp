@@ -91,6 +91,7 @@ void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain do
     if (model::modelInfo(model).learnedBasis) {
         BasisLearningOptions options;
         options.terms = m_terms;
+        if (learned && !(learned->valid() && learned->terms == m_terms)) learned = nullptr;  // learn one instead
         if (!learned) {
             auto basis = learnBasis(mesh, store, domain, options, threads);
             // No sample at all: every vertex is unobserved; a constant basis keeps the fit,
