@@ -47,7 +47,7 @@ relume_module(align
 relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
           samples/gpu_moments.cpp samples/gpu_projection.cpp samples/normal_equations.cpp samples/propagation.cpp
-          samples/basis_learning.cpp
+          samples/basis_learning.cpp samples/gpu_chunk.cpp samples/gpu_normal_equations.cpp
   DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib

@@ -562,10 +562,13 @@ Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options)
     if (!idRaster) return std::unexpected(idRaster.error());
     auto basisFitter = fit::GpuBasisFitter::create(context);
     if (!basisFitter) return std::unexpected(basisFitter.error());
+    auto equations = samples::GpuNormalEquations::create(context);
+    if (!equations) return std::unexpected(equations.error());
     m_gpuRenderer.emplace(std::move(*renderer));
     m_gpuScorer.emplace(std::move(*scorer));
     m_idRaster = std::move(*idRaster);
     m_gpuBasisFitter.emplace(std::move(*basisFitter));
+    m_gpuEquations.emplace(std::move(*equations));
     m_gpuFitter.emplace(std::move(*fitter));
     m_gpuMoments.emplace(std::move(*moments));
     m_gpuProjector.emplace(std::move(*projector));
@@ -585,7 +588,14 @@ Status Session::refreshMoments(const Job& job) {
         if (m_momentsValid && m_equations.model() == settings.model && m_equations.domain() == settings.domain &&
             m_equations.vertexCount() == m_mesh.vertexCount() && !m_equations.basisOutgrown(m_store))
             return {};
-        m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
+        if (m_gpuEquations) {
+            samples::GpuMomentsOptions o;
+            o.memoryBudget = m_gpuOptions.memoryBudget;
+            if (auto st = m_gpuEquations->build(settings.model, settings.domain, m_mesh, m_store, m_equations, o, job); !st)
+                return st;
+        } else {
+            m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
+        }
         m_moments = samples::Moments();  // only one set of accumulators is held
         m_momentsValid = true;
         m_borrowedIn = false;

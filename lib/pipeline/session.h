@@ -28,6 +28,7 @@
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
 #include "samples/gpu_moments.h"
+#include "samples/gpu_normal_equations.h"
 #include "render/gpu_relight_renderer.h"
 #include "samples/gpu_projection.h"
 #include "samples/moments.h"
@@ -305,6 +306,7 @@ private:
     std::optional<fit::GpuFitter> m_gpuFitter;
     std::optional<fit::GpuBasisFitter> m_gpuBasisFitter;  // the basis models' fit
     std::optional<samples::GpuMoments> m_gpuMoments;
+    std::optional<samples::GpuNormalEquations> m_gpuEquations;
     std::optional<samples::GpuProjector> m_gpuProjector;
     mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident
     std::optional<suggest::GpuScorer> m_gpuScorer;

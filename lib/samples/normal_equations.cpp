@@ -86,21 +86,10 @@ void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain do
                               const SampleStore& store, int threads,
                               std::shared_ptr<const model::LearnedBasis> learned) {
     reset(model, domain, mesh.vertexCount());
-    m_learned = nullptr;
+    if (model::modelInfo(model).learnedBasis && !(learned && learned->valid() && learned->terms == m_terms))
+        learned = basisFor(model, domain, mesh, store, threads);  // none given, or not one for this model
+    m_learned = model::modelInfo(model).learnedBasis ? std::move(learned) : nullptr;
     m_learnedFromPhotos = store.photos().size();
-    if (model::modelInfo(model).learnedBasis) {
-        BasisLearningOptions options;
-        options.terms = m_terms;
-        if (learned && !(learned->valid() && learned->terms == m_terms)) learned = nullptr;  // learn one instead
-        if (!learned) {
-            auto basis = learnBasis(mesh, store, domain, options, threads);
-            // No sample at all: every vertex is unobserved; a constant basis keeps the fit,
-            // renders and exports well formed.
-            if (!basis.valid()) basis = model::LearnedBasis::constant(m_terms);
-            learned = std::make_shared<const model::LearnedBasis>(std::move(basis));
-        }
-        m_learned = std::move(learned);
-    }
     const auto order = accumulationOrder(store);
     parallelRanges(
         vertexCount(), threads,
@@ -111,6 +100,26 @@ void NormalEquations::rebuild(model::ReflectanceModel model, model::FitDomain do
             }
         },
         64);
+}
+
+std::shared_ptr<const model::LearnedBasis> NormalEquations::basisFor(model::ReflectanceModel model,
+                                                                    model::FitDomain domain, const model::Mesh& mesh,
+                                                                    const SampleStore& store, int threads) {
+    if (!model::modelInfo(model).learnedBasis) return nullptr;
+    BasisLearningOptions options;
+    options.terms = model::modelInfo(model).terms;
+    auto basis = learnBasis(mesh, store, domain, options, threads);
+    // No sample at all: every vertex is unobserved; a constant basis keeps the fit, renders and
+    // exports well formed.
+    if (!basis.valid()) basis = model::LearnedBasis::constant(options.terms);
+    return std::make_shared<const model::LearnedBasis>(std::move(basis));
+}
+
+void NormalEquations::prepare(model::ReflectanceModel model, model::FitDomain domain, std::size_t vertexCount,
+                              std::shared_ptr<const model::LearnedBasis> learned, const SampleStore& store) {
+    reset(model, domain, vertexCount);
+    m_learned = model::modelInfo(model).learnedBasis ? std::move(learned) : nullptr;
+    m_learnedFromPhotos = store.photos().size();
 }
 
 bool NormalEquations::basisOutgrown(const SampleStore& store) const {

@@ -40,6 +40,17 @@ public:
                  std::shared_ptr<const model::LearnedBasis> learned = nullptr);
     void add(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
     void subtract(const model::Mesh& mesh, const PhotoSamples& photo, int threads);
+    // The GPU twin's entry (samples/gpu_normal_equations.h): zeroed equations of `model` for
+    // `vertexCount` vertices holding `learned` (the learned model's basis, learned from `store`
+    // for basisOutgrown), to be filled through data() and countData().
+    void prepare(model::ReflectanceModel model, model::FitDomain domain, std::size_t vertexCount,
+                 std::shared_ptr<const model::LearnedBasis> learned, const SampleStore& store);
+    double* data() { return m_data.data(); }
+    std::uint32_t* countData() { return m_counts.data(); }
+    // The learned model's basis for `store`, as rebuild() learns it (null for other models).
+    static std::shared_ptr<const model::LearnedBasis> basisFor(model::ReflectanceModel model, model::FitDomain domain,
+                                                               const model::Mesh& mesh, const SampleStore& store,
+                                                               int threads);
     // Borrowed samples added (+1) or taken out (−1), with the origin's basis input and colour
     // (as Moments::addBorrowed).
     void addBorrowed(const model::Mesh& mesh, const SampleStore& store, const Propagation& propagation,

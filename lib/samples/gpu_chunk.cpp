@@ -1,0 +1,44 @@
+#include "samples/gpu_chunk.h"
+
+#include <algorithm>
+
+namespace relume::samples {
+
+void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>& order,
+                        const std::vector<std::uint32_t>& groupOf, std::size_t begin, std::size_t count,
+                        GpuChunkSamples& out) {
+    const auto& photos = store.photos();
+    const std::size_t w0 = begin >> 6, w1 = (begin + count + 63) >> 6;
+    out.photos.resize(order.size());
+    out.bits.clear();
+    out.ranks.clear();
+    out.rgb.clear();
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        const PhotoSamples& ps = photos[order[k]];
+        const std::uint32_t first = ps.rank()[w0];
+        const std::size_t last = w1 < ps.rank().size() ? ps.rank()[w1] : ps.keptCount();
+        GpuPhotoEntry& g = out.photos[k];
+        g.light[0] = ps.light().x(), g.light[1] = ps.light().y(), g.light[2] = ps.light().z(), g.light[3] = 0;
+        g.offsets[0] = static_cast<std::uint32_t>(out.bits.size());
+        g.offsets[1] = static_cast<std::uint32_t>(out.ranks.size());
+        g.offsets[2] = static_cast<std::uint32_t>(out.rgb.size());
+        g.offsets[3] = groupOf[order[k]];
+        out.bits.insert(out.bits.end(), ps.bits().begin() + static_cast<std::ptrdiff_t>(w0),
+                        ps.bits().begin() + static_cast<std::ptrdiff_t>(std::min(w1, ps.bits().size())));
+        for (std::size_t w = w0; w < w1; ++w) out.ranks.push_back((w < ps.rank().size() ? ps.rank()[w] : first) - first);
+        const auto* samples = reinterpret_cast<const std::uint16_t*>(ps.rgb().data());
+        out.rgb.insert(out.rgb.end(), samples + 3 * first, samples + 3 * last);
+    }
+    if (out.rgb.size() % 2) out.rgb.push_back(0);
+}
+
+std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,
+                             std::int64_t maxStorageBlockBytes, std::size_t largestPerVertex) {
+    std::size_t chunk = budget / std::max<std::size_t>(bytesPerVertex, 1);
+    if (maxStorageBlockBytes > 0)
+        chunk = std::min(chunk, static_cast<std::size_t>(maxStorageBlockBytes) / std::max<std::size_t>(largestPerVertex, 1));
+    chunk = std::max<std::size_t>(64, chunk / 64 * 64);
+    return std::min(chunk, (vertices + 63) / 64 * 64);
+}
+
+}  // namespace relume::samples

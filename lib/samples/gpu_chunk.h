@@ -1,0 +1,38 @@
+#pragma once
+// One chunk of vertices' samples laid out for the GPU accumulators (samples/gpu_moments.h,
+// samples/gpu_normal_equations.h): for every photo in accumulation order its light, the chunk's
+// words of its bit index, their ranks from the chunk's first sample, and the chunk's 16-bit
+// samples, with offsets into the shared arrays. Chunks start at multiples of 64 vertices.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "samples/sample_store.h"
+
+namespace relume::samples {
+
+struct GpuPhotoEntry {  // std430 layout of `Photo` in the shaders
+    float light[4];
+    std::uint32_t offsets[4];  // first bit word, first rank, first 16-bit value, camera-centre group
+};
+
+struct GpuChunkSamples {
+    std::vector<GpuPhotoEntry> photos;
+    std::vector<std::uint64_t> bits;
+    std::vector<std::uint32_t> ranks;
+    std::vector<std::uint16_t> rgb;  // padded to an even count (two values a uint)
+};
+
+// The samples of vertices [begin, begin + count) of the photos `order` (groupOf: each photo's
+// camera-centre group, samples::cameraCenterGroups).
+void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>& order,
+                        const std::vector<std::uint32_t>& groupOf, std::size_t begin, std::size_t count,
+                        GpuChunkSamples& out);
+
+// Vertices a chunk holds within `budget` bytes at `bytesPerVertex`, and within the driver's
+// largest storage block for buffers of `largestPerVertex` bytes a vertex: a multiple of 64, at
+// least 64, at most the mesh rounded up.
+std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,
+                             std::int64_t maxStorageBlockBytes, std::size_t largestPerVertex);
+
+}  // namespace relume::samples

@@ -1,0 +1,115 @@
+#include "samples/gpu_normal_equations.h"
+
+#include <algorithm>
+
+#include "gpu/shaders.h"
+#include "model/color.h"
+#include "samples/gpu_chunk.h"
+#include "samples/moments.h"
+
+namespace relume::samples {
+
+Expected<GpuNormalEquations> GpuNormalEquations::create(gpu::Context& context) {
+    if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
+    auto program = gpu::loadComputeProgram("accumulate_basis.comp");
+    if (!program) return std::unexpected(program.error());
+    return GpuNormalEquations(context, std::move(*program));
+}
+
+Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain domain, const model::Mesh& mesh,
+                                 const SampleStore& store, NormalEquations& out, const GpuMomentsOptions& options,
+                                 const Job& job, std::shared_ptr<const model::LearnedBasis> learned) {
+    const model::ModelInfo& info = model::modelInfo(model);
+    if (model::isPolynomial(model) && domain == model::FitDomain::Linear)
+        return fail("internal: the polynomial models in linear RGB accumulate moments (GpuMoments)");
+    if (info.learnedBasis && !(learned && learned->valid() && learned->terms == info.terms))
+        learned = NormalEquations::basisFor(model, domain, mesh, store, job.threads());
+    if (auto st = m_context->makeCurrent(); !st) return st;
+    const std::size_t n = mesh.vertexCount();
+    out.prepare(model, domain, n, learned, store);
+    m_lastChunks = 0;
+    if (n == 0) return {};
+    const auto& photos = store.photos();
+    const auto order = accumulationOrder(store);
+    std::vector<std::uint32_t> groupOf;
+    std::vector<float> centers;
+    for (const auto& c : cameraCenterGroups(store, groupOf)) centers.insert(centers.end(), {c.x(), c.y(), c.z(), 0.0f});
+    // The sRGB encodings of every 16-bit value, as the CPU's table (sampleInDomain).
+    std::vector<float> srgb(domain == model::FitDomain::Srgb ? 65536 : 1, 0.0f);
+    if (domain == model::FitDomain::Srgb)
+        for (std::size_t i = 0; i < srgb.size(); ++i) srgb[i] = model::linearToSrgb(static_cast<float>(i) / 65535.0f);
+    const std::vector<float> basis = learned ? learned->values : std::vector<float>{0.0f};
+
+    const auto& gl = m_context->info();
+    const std::size_t stride = out.stride();
+    const std::size_t budget = options.memoryBudget ? options.memoryBudget : gl.defaultMemoryBudget();
+    // Per vertex: three vec4 of geometry, the row, the count, and every photo's bit index and sample.
+    const std::size_t perVertex = 12 * sizeof(float) + stride * sizeof(double) + 4 + photos.size() * 7;
+    std::size_t chunk = gpuChunkVertices(n, budget, perVertex, gl.maxStorageBlockBytes,
+                                         std::max<std::size_t>(6 * photos.size(), stride * sizeof(double)));
+
+    auto centerBuffer = gpu::uploadBuffer(centers.data(), centers.size() * sizeof(float));
+    auto srgbBuffer = gpu::uploadBuffer(srgb.data(), srgb.size() * sizeof(float));
+    auto basisBuffer = gpu::uploadBuffer(basis.data(), basis.size() * sizeof(float));
+    for (auto* b : {&centerBuffer, &srgbBuffer, &basisBuffer})
+        if (!*b) return std::unexpected(b->error());
+    m_program.set("uPhotoCount", static_cast<std::uint32_t>(order.size()));
+    m_program.set("uModel", static_cast<int>(model));
+    m_program.set("uTerms", info.terms);
+    m_program.set("uSrgb", domain == model::FitDomain::Srgb ? 1 : 0);
+    m_program.set("uLearnedGrid", learned ? learned->grid : 0);
+
+    GpuChunkSamples chunkSamples;
+    std::vector<float> vertices;
+    for (std::size_t begin = 0; begin < n;) {
+        job.checkCancelled();
+        job.report(static_cast<double>(begin) / n, "accumulating the normal equations on the GPU");
+        const std::size_t count = std::min(chunk, n - begin);
+        gatherChunkSamples(store, order, groupOf, begin, count, chunkSamples);
+        vertices.clear();
+        for (std::size_t v = begin; v < begin + count; ++v)
+            for (const model::Vec3f* p : {&mesh.positions[v], &mesh.normals[v], &mesh.frameNormal(v)})
+                vertices.insert(vertices.end(), {p->x(), p->y(), p->z(), 0.0f});
+        const auto& c = chunkSamples;
+        auto vertexBuffer = gpu::uploadBuffer(vertices.data(), vertices.size() * sizeof(float));
+        auto table = gpu::uploadBuffer(c.photos.data(), c.photos.size() * sizeof(GpuPhotoEntry));
+        auto bitBuffer = gpu::uploadBuffer(c.bits.data(), c.bits.size() * sizeof(std::uint64_t));
+        auto rankBuffer = gpu::uploadBuffer(c.ranks.data(), c.ranks.size() * sizeof(std::uint32_t));
+        auto rgbBuffer = gpu::uploadBuffer(c.rgb.data(), c.rgb.size() * sizeof(std::uint16_t));
+        auto rows = gpu::Buffer::create(count * stride * sizeof(double));
+        auto counts = gpu::Buffer::create(count * sizeof(std::uint32_t));
+        bool allocated = true;
+        std::string why;
+        for (auto* b : {&vertexBuffer, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &rows, &counts})
+            if (!*b) allocated = false, why = b->error().message;
+        if (!allocated) {
+            // The driver ran out of memory: the same vertices again in chunks half as large.
+            if (chunk <= 64)
+                return fail("the GPU normal equations cannot allocate their buffers even for 64 vertices (" + why +
+                            "); lower --gpu-memory-budget or use --device cpu");
+            chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
+            continue;
+        }
+        vertexBuffer->bindStorage(0);
+        table->bindStorage(1);
+        bitBuffer->bindStorage(2);
+        rankBuffer->bindStorage(3);
+        rgbBuffer->bindStorage(4);
+        centerBuffer->bindStorage(5);
+        rows->bindStorage(6);
+        counts->bindStorage(7);
+        basisBuffer->bindStorage(8);
+        srgbBuffer->bindStorage(9);
+        m_program.set("uCount", static_cast<std::uint32_t>(count));
+        m_program.set("uStride", static_cast<std::uint32_t>(stride));
+        m_program.dispatch(count);
+        if (auto st = rows->download(0, count * stride * sizeof(double), out.data() + begin * stride); !st) return st;
+        if (auto st = counts->download(0, count * sizeof(std::uint32_t), out.countData() + begin); !st) return st;
+        ++m_lastChunks;
+        begin += count;
+    }
+    job.report(1.0, "accumulating the normal equations on the GPU");
+    return {};
+}
+
+}  // namespace relume::samples
