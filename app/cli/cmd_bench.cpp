@@ -26,6 +26,7 @@
 #include "pipeline/experiments.h"
 #include "render/gpu_relight_renderer.h"
 #include "samples/gpu_moments.h"
+#include "samples/gpu_normal_equations.h"
 #include "samples/gpu_projection.h"
 #include "samples/moments.h"
 #include "samples/basis_learning.h"
@@ -141,6 +142,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     std::optional<render::GpuRelightRenderer> gpuRenderer;
     std::optional<suggest::GpuScorer> gpuScorer;
     std::optional<fit::GpuBasisFitter> gpuBasisFitter;
+    std::optional<samples::GpuNormalEquations> gpuEquations;
     if (device && device->context) {
         auto f = fit::GpuFitter::create(*device->context);
         auto m = samples::GpuMoments::create(*device->context);
@@ -148,8 +150,10 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         auto r = render::GpuRelightRenderer::create(*device->context);
         auto sc = suggest::GpuScorer::create(*device->context);
         auto bf = fit::GpuBasisFitter::create(*device->context);
-        if (f && m && p && r && sc && bf) {
+        auto ne = samples::GpuNormalEquations::create(*device->context);
+        if (f && m && p && r && sc && bf && ne) {
             gpuBasisFitter.emplace(std::move(*bf));
+            gpuEquations.emplace(std::move(*ne));
             gpuScorer.emplace(std::move(*sc));
             gpuFitter.emplace(std::move(*f));
             gpuMoments.emplace(std::move(*m));
@@ -157,7 +161,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             gpuRenderer.emplace(std::move(*r));
         } else {
             std::cerr << "relume: warning: the GPU is not benchmarked: "
-                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : !r ? r.error() : !sc ? sc.error() : bf.error()).message
+                      << (!f ? f.error() : !m ? m.error() : !p ? p.error() : !r ? r.error() : !sc ? sc.error() : !bf ? bf.error() : ne.error()).message
                       << std::endl;
         }
     }
@@ -276,6 +280,29 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                              else if (auto f = gpuBasisFitter->fit(*basisEquations, {}, r, gpuOptions); !f)
                                                  st.SkipWithError(f.error().message.c_str());
                                              benchmark::DoNotOptimize(r.coefficients.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(3);
+    }
+    // The rebuild of hsh2's normal equations from 20 photos (a change of model, a reopened
+    // project), on the CPU and, with a GPU device, on the GPU.
+    const std::string rebuildName = "rebuild_basis/hsh2/" + sizes;
+    for (const bool onGpu : {false, true}) {
+        if (onGpu && !gpuEquations) break;
+        samples::GpuMomentsOptions equationOptions;
+        equationOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        benchmark::RegisterBenchmark((rebuildName + (onGpu ? "/gpu" : "/cpu")).c_str(),
+                                     [&, onGpu, equationOptions](benchmark::State& st) {
+                                         samples::SampleStore first(w->mesh.vertexCount());
+                                         for (std::size_t i = 0; i < std::min<std::size_t>(20, w->store.photos().size()); ++i)
+                                             first.add(w->store.photos()[i]);
+                                         samples::NormalEquations eq;
+                                         for (auto _ : st) {
+                                             if (!onGpu) eq.rebuild(model::ReflectanceModel::Hsh2, model::FitDomain::Srgb, w->mesh, first, threads);
+                                             else if (auto e = gpuEquations->build(model::ReflectanceModel::Hsh2, model::FitDomain::Srgb,
+                                                                                    w->mesh, first, eq, equationOptions); !e)
+                                                 st.SkipWithError(e.error().message.c_str());
+                                             benchmark::DoNotOptimize(eq.row(0));
                                          }
                                      })
             ->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -416,9 +443,12 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double renderCpu = seconds(renderName, false), renderGpu = seconds(renderName, true);
         const double suggestCpu = seconds(suggestName, false), suggestGpu = seconds(suggestName, true);
         const double basisCpu = seconds(basisFitName, false), basisGpu = seconds(basisFitName, true);
+        const double rebuildCpu = seconds(rebuildName, false), rebuildGpu = seconds(rebuildName, true);
         gpu = {{"device", device->description},
                {"basis_fit_cpu_seconds", basisCpu}, {"basis_fit_gpu_seconds", basisGpu},
                {"basis_fit_speedup", basisGpu > 0 ? basisCpu / basisGpu : 0.0},
+               {"basis_rebuild_cpu_seconds", rebuildCpu}, {"basis_rebuild_gpu_seconds", rebuildGpu},
+               {"basis_rebuild_speedup", rebuildGpu > 0 ? rebuildCpu / rebuildGpu : 0.0},
                {"suggest_cpu_seconds", suggestCpu}, {"suggest_gpu_seconds", suggestGpu},
                {"suggest_speedup", suggestGpu > 0 ? suggestCpu / suggestGpu : 0.0},
                {"render_cpu_seconds", renderCpu}, {"render_gpu_seconds", renderGpu},
