@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "gpu/shaders.h"
-#include "model/color.h"
 #include "samples/gpu_chunk.h"
 #include "samples/moments.h"
 
@@ -34,10 +33,9 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
     std::vector<std::uint32_t> groupOf;
     std::vector<float> centers;
     for (const auto& c : cameraCenterGroups(store, groupOf)) centers.insert(centers.end(), {c.x(), c.y(), c.z(), 0.0f});
-    // The sRGB encodings of every 16-bit value, as the CPU's table (sampleInDomain).
-    std::vector<float> srgb(domain == model::FitDomain::Srgb ? 65536 : 1, 0.0f);
-    if (domain == model::FitDomain::Srgb)
-        for (std::size_t i = 0; i < srgb.size(); ++i) srgb[i] = model::linearToSrgb(static_cast<float>(i) / 65535.0f);
+    // The CPU's sRGB table (sampleInDomain); one float when the domain is linear.
+    const std::vector<float> linearOnly{0.0f};
+    const std::vector<float>& srgb = domain == model::FitDomain::Srgb ? srgbEncodings() : linearOnly;
     const std::vector<float> basis = learned ? learned->values : std::vector<float>{0.0f};
 
     const auto& gl = m_context->info();

@@ -12,8 +12,11 @@ namespace relume::samples {
 
 namespace {
 
-// sRGB encodings of every 16-bit linear value, computed once.
-const std::vector<float>& srgbTable() {
+constexpr std::size_t kBlock = 256;  // vertices whose rows stay in cache while photos stream past
+
+}  // namespace
+
+const std::vector<float>& srgbEncodings() {
     static const std::vector<float> table = [] {
         std::vector<float> t(65536);
         for (std::size_t i = 0; i < t.size(); ++i) t[i] = model::linearToSrgb(static_cast<float>(i) / 65535.0f);
@@ -21,10 +24,6 @@ const std::vector<float>& srgbTable() {
     }();
     return table;
 }
-
-constexpr std::size_t kBlock = 256;  // vertices whose rows stay in cache while photos stream past
-
-}  // namespace
 
 // G += sign φφᵀ (upper triangle), b_c += sign φ y_c.
 void addSampleToRow(double* row, int k, const float* phiF, const double* y, double sign) {
@@ -52,7 +51,7 @@ model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen
 
 void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y) {
     if (domain == model::FitDomain::Srgb) {
-        const auto& t = srgbTable();
+        const auto& t = srgbEncodings();
         for (int c = 0; c < 3; ++c) y[c] = t[rgb[c]];
     } else {
         for (int c = 0; c < 3; ++c) y[c] = rgb[c] / 65535.0;

@@ -24,6 +24,8 @@ model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen
                              const Eigen::Vector3f& light);
 // A stored sample in the fit domain.
 void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y);
+// The sRGB encodings of every 16-bit linear value (what sampleInDomain reads), computed once.
+const std::vector<float>& srgbEncodings();
 
 // One vertex's row: its size for K terms, and one sample added to it with sign ±1.
 inline std::size_t rowSize(int terms) { return static_cast<std::size_t>(terms * (terms + 1) / 2 + 3 * terms); }
