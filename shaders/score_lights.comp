@@ -2,7 +2,9 @@
 // lib/suggest/next_light.cpp. Per vertex: lit (N·L above the threshold, not in the shadow map
 // rasterize_depth.comp left), then θ of the sample the light would give (the same polynomial
 // acos), and its distance to the closest existing sample angle (binary search in the vertex's
-// sorted angles); a vertex without samples gains its whole range θ_max.
+// sorted angles); a vertex without samples gains its whole range θ_max. With the light measure
+// (pf[19] = 1): the angle to the nearest light that reached the vertex (the first of the photos
+// nearest the candidate, in the CPU's order and with its cosines, that kept it), at most π/2.
 layout(local_size_x = 64) in;
 
 #include "common.glsl"
@@ -17,11 +19,15 @@ layout(std430, binding = 6) readonly buffer ShadowDepth { uint shadowDepth[]; };
 layout(std430, binding = 7) readonly buffer Params { float pf[]; };
 layout(std430, binding = 8) writeonly buffer Partial { float partial[]; };
 layout(std430, binding = 9) writeonly buffer Lit { uint lit[]; };
+layout(std430, binding = 10) readonly buffer PhotoBits { uint photoBits[]; };  // per voter, pf[21] words
+layout(std430, binding = 11) readonly buffer NearerPhotos { uint nearerPhotos[]; };  // within π/2, nearest first
+layout(std430, binding = 12) readonly buffer PhotoCosines { float photoCosines[]; };  // candidate · photo light
 
 #include "depth_maps.glsl"
 
 // pf: 0..2 light, 3..5 shadow u, 6..8 shadow v, 9 originU, 10 originV, 11 scale, 12 normal offset,
-// 13 slope scale, 14 max tan, 15 constant bias, 16 min cos light, 17 shadow size, 18 voters.
+// 13 slope scale, 14 max tan, 15 constant bias, 16 min cos light, 17 shadow size, 18 voters,
+// 19 measure (0 reflection, 1 light), 20 nearer photos, 21 photo words per voter.
 vec3 pfVec(int i) { return vec3(pf[i], pf[i + 1], pf[i + 2]); }
 
 float acosFast(float x) {  // suggest/view_samples.h
@@ -43,6 +49,20 @@ void main() {
     const ShadowTest shadow = ShadowTest(l, pfVec(3), pfVec(6), pf[9], pf[10], pf[11], pf[12], pf[13], pf[14], pf[15],
                                          int(pf[17]));
     if (!(dot3(n, l) > pf[16]) || !shadowUnoccluded(shadow, p, n)) return;
+    if (pf[19] > 0.5) {
+        float nearest = 0.0;  // cos(π/2)
+        const uint words = uint(pf[21]);
+        for (uint j = 0u; j < uint(pf[20]); ++j) {
+            const uint i = nearerPhotos[j];
+            if (((photoBits[k * words + i / 32u] >> (i % 32u)) & 1u) != 0u) {
+                nearest = photoCosines[i];
+                break;
+            }
+        }
+        partial[k] = acosFast(min(nearest, 1.0));
+        lit[k] = 1u;
+        return;
+    }
     const vec3 e = eyes[k].xyz;
     precise float x = 2.0 * dot3(n, l) * dot3(n, e) - dot3(l, e);
     const float theta = min(acosFast(clamp(x, -1.0, 1.0)), thetaMax[k]);

@@ -205,20 +205,28 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     }
     // One next-light suggestion for the workload's view: votes, 10 simulated shadow maps.
     const std::string suggestName = "suggest/" + sizes + "/" + std::to_string(photos) + "photos";
+    const auto suggestOnce = [&](benchmark::State& st, const suggest::SuggestOptions& options, suggest::GpuScorer* scorer) {
+        for (auto _ : st) {
+            auto r = suggest::suggestLights(w->mesh, w->store, w->camera, options, std::nullopt, Job({}, nullptr, threads),
+                                            scorer);
+            if (!r) st.SkipWithError(r.error().message.c_str());
+            else benchmark::DoNotOptimize(r->ranked.data());
+        }
+    };
     for (const bool onGpu : {false, true}) {
         if (onGpu && !gpuScorer) break;
         benchmark::RegisterBenchmark((suggestName + (onGpu ? "/gpu" : "/cpu")).c_str(),
-                                     [&, onGpu](benchmark::State& st) {
-                                         for (auto _ : st) {
-                                             auto r = suggest::suggestLights(w->mesh, w->store, w->camera, {}, std::nullopt,
-                                                                             Job({}, nullptr, threads),
-                                                                             onGpu ? &*gpuScorer : nullptr);
-                                             if (!r) st.SkipWithError(r.error().message.c_str());
-                                             else benchmark::DoNotOptimize(r->ranked.data());
-                                         }
-                                     })
+                                     [&, onGpu](benchmark::State& st) { suggestOnce(st, {}, onGpu ? &*gpuScorer : nullptr); })
             ->Unit(benchmark::kMillisecond)->Iterations(2);
     }
+    // The same with METHOD's θ measure (suggest --measure reflection), on the CPU.
+    benchmark::RegisterBenchmark(("suggest_reflection/" + sizes + "/" + std::to_string(photos) + "photos/cpu").c_str(),
+                                 [&](benchmark::State& st) {
+                                     suggest::SuggestOptions paper;
+                                     paper.measure = suggest::SuggestMeasure::Reflection;
+                                     suggestOnce(st, paper, nullptr);
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(2);
     benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
                                  [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {

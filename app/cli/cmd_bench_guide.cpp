@@ -109,20 +109,23 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
                   {"curves", curves},
                   {"all_lights_psnr", r->allLightsPsnr},
                   {"suggested_within_half_db", r->suggestedWithinHalfDb},
+                  {"suggested_reflection_within_half_db", r->reflectionWithinHalfDb},
                   {"median_random_within_half_db", r->medianRandomWithinHalfDb},
                   {"uniform_within_half_db", r->uniformWithinHalfDb},
                   {"csv", csv.string()},
                   {"plot", png.string()}};
         out.push_back(j);
         if (a.json) continue;
-        std::printf("%s: every %d dome lights give %.2f dB\n  photos  suggested  random median  uniform\n", scene.name.c_str(),
-                    spec.domeLights, r->allLightsPsnr);
+        std::printf("%s: every %d dome lights give %.2f dB\n  photos  suggested  suggested (θ)  random median  uniform\n",
+                    scene.name.c_str(), spec.domeLights, r->allLightsPsnr);
         for (std::size_t k = 0; k < r->photos.size(); ++k)
-            std::printf("  %6d  %9.2f  %13.2f  %7.2f\n", r->photos[k], r->curve("suggested").psnr[k],
-                        r->curve("random median").psnr[k], r->curve("uniform").psnr[k]);
+            std::printf("  %6d  %9.2f  %13.2f  %13.2f  %7.2f\n", r->photos[k], r->curve("suggested").psnr[k],
+                        r->curve("suggested reflection").psnr[k], r->curve("random median").psnr[k],
+                        r->curve("uniform").psnr[k]);
         auto when = [](int n) { return n ? std::to_string(n) + " photos" : std::string("not within the run"); };
-        std::printf("  within 0.5 dB of all lights: suggested %s, random median %s, uniform %s\n  %s, %s\n",
-                    when(r->suggestedWithinHalfDb).c_str(), when(r->medianRandomWithinHalfDb).c_str(),
+        std::printf("  within 0.5 dB of all lights: suggested %s, suggested (θ) %s, random median %s, uniform %s\n  %s, %s\n",
+                    when(r->suggestedWithinHalfDb).c_str(), when(r->reflectionWithinHalfDb).c_str(),
+                    when(r->medianRandomWithinHalfDb).c_str(),
                     when(r->uniformWithinHalfDb).c_str(), csv.string().c_str(), png.string().c_str());
     }
     return out;

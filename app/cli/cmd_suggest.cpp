@@ -13,7 +13,7 @@ using nlohmann::json;
 namespace {
 
 struct SuggestArgs {
-    std::string project, view, candidates;
+    std::string project, view, candidates, measure = "light";
     int count = 3;
     bool excludeUsed = false, json = false;
 };
@@ -31,6 +31,7 @@ Status runSuggest(const SuggestArgs& a, const GlobalOptions& g) {
     pipeline::SuggestRequest request;
     if (!a.candidates.empty()) request.candidates = fs::path(a.candidates);
     request.excludeUsed = a.excludeUsed;
+    request.options.measure = a.measure == "reflection" ? suggest::SuggestMeasure::Reflection : suggest::SuggestMeasure::LightAngle;
     auto report = s->suggestLight(*view, request, makeJob(g));
     if (!report) return std::unexpected(report.error());
     const model::Camera& camera = s->project().views[static_cast<std::size_t>(*view)].camera;
@@ -90,6 +91,11 @@ void addSuggestCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--candidates", a->candidates, "an .lp file of reachable directions (lp frame of the view) to rank");
     c->add_flag("--exclude-used", a->excludeUsed, "with --candidates: leave out those within 1° of a photo's light");
     c->add_option("--count", a->count, "how many to print, best first (default 3)");
+    c->add_option("--measure", a->measure,
+                  "how a candidate's new samples are scored against each vertex's existing ones: light (default;\n"
+                  "the angle to the nearest light that reached the vertex, the mean over the vertices it lights)\n"
+                  "or reflection (METHOD.md and the paper: the distance in θ = ∠(R, E), summed); README \"Next light\"")
+        ->check(CLI::IsMember({"light", "reflection"}));
     c->add_flag("--json", a->json, "machine-readable: a list, best first (README \"JSON output\")");
     c->callback([a, &g, &code] { code = runCommand([&] { return runSuggest(*a, g); }); });
 }

@@ -121,8 +121,9 @@ Expected<GuideCurve> runOrder(const fs::path& folder, const Dome& d, const Guide
     return c;
 }
 
-// The suggested order: from the start set, each next photo the best-ranked remaining dome light.
+// A suggested order: from the start set, each next photo the best-ranked remaining dome light.
 Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
+                                  const suggest::SuggestOptions& options, std::string name,
                                   const std::vector<int>& start, const Job& job) {
     auto run = startRun(folder, d, job);
     if (!run) return std::unexpected(run.error());
@@ -131,7 +132,7 @@ Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const G
         if (auto st = addPhoto(*run, d, i, job); !st) return std::unexpected(st.error());
         used[i] = true;
     }
-    GuideCurve c{"suggested", {}};
+    GuideCurve c{std::move(name), {}};
     for (int k = spec.startLights;; ++k) {
         job.checkCancelled();
         auto psnr = controlPsnr(*run, job);  // also brings the samples up to date
@@ -141,7 +142,7 @@ Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const G
         std::vector<suggest::Candidate> candidates;
         for (std::size_t i = 0; i < d.lights.size(); ++i)
             if (!used[i]) candidates.push_back({d.lights[i], d.photos[i].filename().string(), static_cast<int>(i)});
-        auto ranked = suggest::suggestLights(run->session->mesh(), run->session->store(), d.view, {}, candidates, job);
+        auto ranked = suggest::suggestLights(run->session->mesh(), run->session->store(), d.view, options, candidates, job);
         if (!ranked) return std::unexpected(ranked.error());
         const int next = ranked->ranked.front().light.index;
         used[next] = true;
@@ -188,14 +189,20 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     for (int i = 1; i < static_cast<int>(dome->lights.size()); ++i)
         if (dome->lights[i].dot(towardsCamera) > dome->lights[axis].dot(towardsCamera)) axis = i;
     const std::vector<int> start = uniformOrder(dome->lights, {axis}, spec.startLights);
-    const int total = 2 + spec.randomOrders + 1;
+    const int total = 3 + spec.randomOrders + 1;
     int done = 0;
     auto progress = [&](const std::string& what) { job.report(static_cast<double>(done++) / total, what); };
 
     progress("suggested order");
-    auto suggested = runSuggested(folder / "suggested.relume", *dome, spec, start, job);
+    auto suggested = runSuggested(folder / "suggested.relume", *dome, spec, spec.suggest, "suggested", start, job);
     if (!suggested) return std::unexpected(suggested.error());
     r.curves.push_back(std::move(*suggested));
+    progress("suggested order, the paper's measure");
+    suggest::SuggestOptions paper = spec.suggest;
+    paper.measure = suggest::SuggestMeasure::Reflection;
+    auto reflection = runSuggested(folder / "reflection.relume", *dome, spec, paper, "suggested reflection", start, job);
+    if (!reflection) return std::unexpected(reflection.error());
+    r.curves.push_back(std::move(*reflection));
 
     std::vector<int> rest;
     for (int i = 0; i < static_cast<int>(dome->lights.size()); ++i)
@@ -239,6 +246,7 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     if (!psnr) return std::unexpected(psnr.error());
     r.allLightsPsnr = *psnr;
     r.suggestedWithinHalfDb = withinHalfDb(r.curve("suggested"), r.photos, r.allLightsPsnr);
+    r.reflectionWithinHalfDb = withinHalfDb(r.curve("suggested reflection"), r.photos, r.allLightsPsnr);
     r.medianRandomWithinHalfDb = withinHalfDb(r.curve("random median"), r.photos, r.allLightsPsnr);
     r.uniformWithinHalfDb = withinHalfDb(r.curve("uniform"), r.photos, r.allLightsPsnr);
     job.report(1.0, "guide experiment");
@@ -293,12 +301,13 @@ Status writeGuidePlot(const fs::path& path, const GuideResult& r) {
         cv::Scalar colour(200, 200, 200);
         int thickness = 1;
         if (c.order == "suggested") colour = cv::Scalar(220, 40, 40), thickness = 2;  // RGB: red
+        else if (c.order == "suggested reflection") colour = cv::Scalar(230, 150, 30), thickness = 2;  // orange
         else if (c.order == "random median") colour = cv::Scalar(40, 40, 220), thickness = 2;
         else if (c.order == "uniform") colour = cv::Scalar(40, 160, 40), thickness = 2;
         for (std::size_t k = 1; k < c.psnr.size(); ++k)
             cv::line(plot, px(r.photos[k - 1], c.psnr[k - 1]), px(r.photos[k], c.psnr[k]), colour, thickness, cv::LINE_AA);
         if (thickness == 2) {
-            const cv::Point at(width - right - 200, height - bottom - 70 + 20 * legend++);
+            const cv::Point at(width - right - 240, height - bottom - 90 + 20 * legend++);
             cv::line(plot, at, at + cv::Point(25, 0), colour, 2);
             cv::putText(plot, c.order, at + cv::Point(32, 5), cv::FONT_HERSHEY_PLAIN, 1.1, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
         }

@@ -2,7 +2,7 @@
 // The paper's mini-dome experiment (issue "guided acquisition", paper 5.2): one view, a dome of
 // light directions rendered as photos, 10 control photos held out. From the same 5 start lights,
 // photos are added one at a time: the best-ranked remaining dome light (relume suggest's
-// candidates mode), several random orders, and a uniform order (each next light the one farthest
+// candidates mode, with its default measure and with the paper's θ), several random orders, and a uniform order (each next light the one farthest
 // from all taken, so every prefix is an even subset). After each photo the project is refitted
 // and the control PSNR (sRGB) measured. The real pipeline throughout: photos on disk, a project,
 // projection, fit, validation.
@@ -13,6 +13,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "model/mesh.h"
+#include "suggest/next_light.h"
 #include "synth/materials.h"
 
 namespace relume::pipeline {
@@ -24,20 +25,22 @@ struct GuideExperimentSpec {
     int domeLights = 104, controlLights = 10, startLights = 5, maxPhotos = 40, randomOrders = 5;
     int width = 320, height = 240;
     unsigned seed = 1;
+    suggest::SuggestOptions suggest;  // the "suggested" order's; "suggested reflection" is the same
+                                      // with SuggestMeasure::Reflection (METHOD.md's scoring)
 };
 
 struct GuideCurve {
-    std::string order;          // "suggested", "random 1" …, "random median", "uniform"
+    std::string order;          // "suggested", "suggested reflection", "random 1" …, "random median", "uniform"
     std::vector<double> psnr;   // psnr[k]: control PSNR with startLights + k photos
 };
 
 struct GuideResult {
     std::string name;
     std::vector<int> photos;        // the photo counts of the curves
-    std::vector<GuideCurve> curves;  // suggested, random 1..n, random median, uniform
+    std::vector<GuideCurve> curves;  // suggested, suggested reflection, random 1..n, random median, uniform
     double allLightsPsnr = 0;        // every dome light
     // Fewest photos within 0.5 dB of allLightsPsnr (0: not within maxPhotos).
-    int suggestedWithinHalfDb = 0, medianRandomWithinHalfDb = 0, uniformWithinHalfDb = 0;
+    int suggestedWithinHalfDb = 0, reflectionWithinHalfDb = 0, medianRandomWithinHalfDb = 0, uniformWithinHalfDb = 0;
     const GuideCurve& curve(const std::string& order) const;
     double psnrAt(const std::string& order, int photoCount) const;  // NaN outside the curve
 };

@@ -27,19 +27,22 @@ Status GpuScorer::prepare(const model::Mesh& mesh, const ViewSamples& s) {
     auto thetaMax = gpu::uploadBuffer(s.thetaMax.data(), s.thetaMax.size() * sizeof(float));
     auto offsets = gpu::uploadBuffer(s.offsets.data(), s.offsets.size() * sizeof(std::uint32_t));
     auto angles = gpu::uploadBuffer(s.angles.data(), s.angles.size() * sizeof(float));
-    for (auto* b : {&vertices, &eyeBuffer, &thetaMax, &offsets, &angles})
+    auto photoBits = gpu::uploadBuffer(s.photoBits.data(), s.photoBits.size() * sizeof(std::uint32_t));
+    for (auto* b : {&vertices, &eyeBuffer, &thetaMax, &offsets, &angles, &photoBits})
         if (!*b) return fail("the GPU suggestion cannot hold the view's samples (" + b->error().message + "); use --device cpu");
     m_vertices = std::move(*vertices);
     m_eyes = std::move(*eyeBuffer);
     m_thetaMax = std::move(*thetaMax);
     m_offsets = std::move(*offsets);
     m_angles = std::move(*angles);
+    m_photoBits = std::move(*photoBits);
+    m_photoWords = s.photoWords;
     m_count = s.vertices.size();
     return {};
 }
 
 Status GpuScorer::score(const model::Mesh& mesh, const Eigen::Vector3f& light, const SuggestOptions& o,
-                        std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
+                        const LightOrder& nearer, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
     if (auto st = m_context->makeCurrent(); !st) return st;
     const Eigen::Vector3f l = light;
     const raster::ShadowFrame frame = raster::ShadowMap::frameFor(mesh, l, o.shadowMapSize);
@@ -51,11 +54,15 @@ Status GpuScorer::score(const model::Mesh& mesh, const Eigen::Vector3f& light, c
     for (const Eigen::Vector3f* v : {&frame.l, &frame.u, &frame.v}) pf.insert(pf.end(), {v->x(), v->y(), v->z()});
     pf.insert(pf.end(), {frame.originU, frame.originV, frame.scale, d.normalOffset, d.slopeScale, d.maxTan,
                          d.constantBias * model::bounds(mesh).diagonal(), static_cast<float>(o.minCosLight),
-                         static_cast<float>(o.shadowMapSize), static_cast<float>(m_count)});
+                         static_cast<float>(o.shadowMapSize), static_cast<float>(m_count),
+                         o.measure == SuggestMeasure::LightAngle ? 1.0f : 0.0f,
+                         static_cast<float>(nearer.photos.size()), static_cast<float>(m_photoWords)});
     auto params = gpu::uploadBuffer(pf.data(), pf.size() * sizeof(float));
+    auto order = gpu::uploadBuffer(nearer.photos.data(), nearer.photos.size() * sizeof(std::uint32_t));
+    auto cosines = gpu::uploadBuffer(nearer.cosines.data(), nearer.cosines.size() * sizeof(float));
     auto gains = gpu::Buffer::create(std::max<std::size_t>(m_count, 1) * sizeof(float));
     auto reached = gpu::Buffer::create(std::max<std::size_t>(m_count, 1) * sizeof(std::uint32_t));
-    for (auto* b : {&params, &gains, &reached})
+    for (auto* b : {&params, &order, &cosines, &gains, &reached})
         if (!*b) return std::unexpected(b->error());
     m_mesh.vertices().bindStorage(0);
     m_vertices.bindStorage(1);
@@ -67,6 +74,9 @@ Status GpuScorer::score(const model::Mesh& mesh, const Eigen::Vector3f& light, c
     params->bindStorage(7);
     gains->bindStorage(8);
     reached->bindStorage(9);
+    m_photoBits.bindStorage(10);
+    order->bindStorage(11);
+    cosines->bindStorage(12);
     m_program.dispatch(m_count);
     partial.resize(m_count);
     std::vector<std::uint32_t> flags(m_count);

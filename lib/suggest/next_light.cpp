@@ -81,6 +81,12 @@ void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, con
         angles.clear();
         for (const std::uint32_t i : order)
             if (photos[i].has(v)) angles.push_back(std::min(acosFast(std::clamp(x[i], -1.0f, 1.0f)), thetaMax));
+        if (o.measure == SuggestMeasure::LightAngle) {
+            const std::size_t first = s.photoBits.size();
+            s.photoBits.resize(first + s.photoWords, 0u);
+            for (std::uint32_t i = 0; i < photos.size(); ++i)
+                if (photos[i].has(v)) s.photoBits[first + i / 32] |= 1u << (i % 32);
+        }
         s.vertices.push_back(v);
         s.eyes.push_back(e);
         s.thetaMax.push_back(thetaMax);
@@ -98,12 +104,16 @@ ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& s
     constexpr std::size_t kBlock = 16384;
     const std::size_t n = mesh.vertexCount();
     std::vector<ViewSamples> parts((n + kBlock - 1) / kBlock);
+    const auto photoWords =
+        o.measure == SuggestMeasure::LightAngle ? static_cast<std::uint32_t>((store.photos().size() + 31) / 32) : 0u;
+    for (auto& part : parts) part.photoWords = photoWords;
     parallelTasks(static_cast<int>(parts.size()), job.threads(), [&](int b) {
         const auto begin = static_cast<std::size_t>(b) * kBlock;
         gatherRange(mesh, store, groups, view, depth, o, begin, std::min(n, begin + kBlock),
                     parts[static_cast<std::size_t>(b)]);
     });
     ViewSamples s;
+    s.photoWords = photoWords;
     std::size_t vertices = 0, angles = 0;
     for (const auto& part : parts) vertices += part.vertices.size(), angles += part.angles.size();
     s.vertices.reserve(vertices);
@@ -118,6 +128,7 @@ ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& s
         s.eyes.insert(s.eyes.end(), part.eyes.begin(), part.eyes.end());
         s.thetaMax.insert(s.thetaMax.end(), part.thetaMax.begin(), part.thetaMax.end());
         s.angles.insert(s.angles.end(), part.angles.begin(), part.angles.end());
+        s.photoBits.insert(s.photoBits.end(), part.photoBits.begin(), part.photoBits.end());
         for (std::uint32_t offset : part.offsets) s.offsets.push_back(base + offset);
     }
     return s;
@@ -150,50 +161,80 @@ std::pair<float, float> largestGap(const ViewSamples& s, std::size_t k) {
     return {gap, middle};
 }
 
-void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vector3f& l, const SuggestOptions& o,
-                int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit);
+// The light measure's photos for a candidate l: within π/2 of it, nearest first (ties in the
+// store's order), and every photo's cosine with it.
+LightOrder nearerLights(const samples::SampleStore& store, const Eigen::Vector3f& l) {
+    LightOrder order;
+    for (std::uint32_t i = 0; i < store.photos().size(); ++i) {
+        order.cosines.push_back(l.dot(store.photos()[i].light()));
+        if (order.cosines.back() > 0) order.photos.push_back(i);
+    }
+    std::stable_sort(order.photos.begin(), order.photos.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return order.cosines[a] > order.cosines[b]; });
+    return order;
+}
 
-Expected<ScoredLight> score(const model::Mesh& mesh, const ViewSamples& s, const Candidate& c, const SuggestOptions& o,
-                            int threads, GpuScorer* gpu) {
+// METHOD's gain: the θ distance from the sample the light would give to the vertex's closest
+// existing sample angle; a vertex without one gains its whole range θ_max.
+float reflectionGain(const ViewSamples& s, std::size_t k, const Eigen::Vector3f& n, const Eigen::Vector3f& l) {
+    const float x = samples::reflectedDotEye(n, l, s.eyes[k]);
+    const float theta = std::min(acosFast(std::clamp(x, -1.0f, 1.0f)), s.thetaMax[k]);
+    float closest = s.thetaMax[k];
+    const float* first = s.angles.data() + s.offsets[k];
+    const float* last = s.angles.data() + s.offsets[k + 1];
+    const float* above = std::lower_bound(first, last, theta);  // angles are sorted
+    if (above != last) closest = std::min(closest, *above - theta);
+    if (above != first) closest = std::min(closest, theta - *(above - 1));
+    return closest;
+}
+
+// The light measure's gain: the angle to the nearest light that gave the vertex a sample, at most
+// the hemisphere's radius π/2 (also the gain of a vertex without a sample). `nearer` holds the
+// photos whose light is within π/2 of the candidate, nearest first: most vertices stop at the first.
+float lightAngleGain(const ViewSamples& s, std::size_t k, const LightOrder& nearer) {
+    for (const std::uint32_t i : nearer.photos)
+        if (s.kept(k, i)) return acosFast(std::min(nearer.cosines[i], 1.0f));
+    return acosFast(0.0f);
+}
+
+void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vector3f& l, const LightOrder& nearer,
+                const SuggestOptions& o, int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
+    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
+    const bool lightAngle = o.measure == SuggestMeasure::LightAngle;
+    parallelRanges(s.vertices.size(), threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end; ++k) {
+            const std::uint32_t v = s.vertices[k];
+            const Eigen::Vector3f& n = mesh.normals[v];
+            if (!(n.dot(l) > o.minCosLight) || !shadow.unoccluded(mesh.positions[v], n)) continue;
+            partial[k] = lightAngle ? lightAngleGain(s, k, nearer) : reflectionGain(s, k, n, l);
+            lit[k] = 1;
+        }
+    });
+}
+
+Expected<ScoredLight> score(const model::Mesh& mesh, const samples::SampleStore& store, const ViewSamples& s,
+                            const Candidate& c, const SuggestOptions& o, int threads, GpuScorer* gpu) {
     ScoredLight out;
     out.light = c;
     const Eigen::Vector3f l = c.world.cast<float>();
+    const LightOrder nearer = o.measure == SuggestMeasure::LightAngle ? nearerLights(store, l) : LightOrder{};
     std::vector<float> partial(s.vertices.size(), 0.0f);
     std::vector<std::uint8_t> lit(s.vertices.size(), 0);
     if (gpu) {
-        if (auto st = gpu->score(mesh, l, o, partial, lit); !st) return std::unexpected(st.error());
+        if (auto st = gpu->score(mesh, l, o, nearer, partial, lit); !st) return std::unexpected(st.error());
     } else {
-        scoreOnCpu(mesh, s, l, o, threads, partial, lit);
+        scoreOnCpu(mesh, s, l, nearer, o, threads, partial, lit);
     }
     for (std::size_t k = 0; k < partial.size(); ++k) {
         out.score += partial[k];
         out.lit += lit[k];
     }
     out.meanGainDeg = s.vertices.empty() ? 0.0 : out.score / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
+    // The light measure ranks by the mean gain of the vertices the light reaches: a sum favours
+    // the high lights that reach the most vertices, and leaves the low ones, which the control
+    // photos (and the object's relighting) need as much, to the end.
+    if (o.measure == SuggestMeasure::LightAngle) out.score = out.lit ? out.score / static_cast<double>(out.lit) : 0.0;
     return out;
-}
-
-void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vector3f& l, const SuggestOptions& o,
-                int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
-    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
-    parallelRanges(s.vertices.size(), threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t k = begin; k < end; ++k) {
-            const std::uint32_t v = s.vertices[k];
-            const Eigen::Vector3f& n = mesh.normals[v];
-            if (!(n.dot(l) > o.minCosLight) || !shadow.unoccluded(mesh.positions[v], n)) continue;
-            const float x = samples::reflectedDotEye(n, l, s.eyes[k]);
-            const float theta = std::min(acosFast(std::clamp(x, -1.0f, 1.0f)), s.thetaMax[k]);
-            // Distance to the closest existing sample; a vertex without one gains its whole range.
-            float closest = s.thetaMax[k];
-            const float* first = s.angles.data() + s.offsets[k];
-            const float* last = s.angles.data() + s.offsets[k + 1];
-            const float* above = std::lower_bound(first, last, theta);  // angles are sorted
-            if (above != last) closest = std::min(closest, *above - theta);
-            if (above != first) closest = std::min(closest, theta - *(above - 1));
-            partial[k] = closest;
-            lit[k] = 1;
-        }
-    });
 }
 
 }  // namespace
@@ -271,7 +312,7 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
     for (std::size_t i = 0; i < toScore.size(); ++i) {
         job.checkCancelled();
         job.report(0.1 + 0.9 * static_cast<double>(i) / toScore.size(), "simulating candidate lights");
-        auto sl = score(mesh, s, toScore[i], o, job.threads(), gpu);
+        auto sl = score(mesh, store, s, toScore[i], o, job.threads(), gpu);
         if (!sl) return std::unexpected(sl.error());
         if (i < binVotes.size()) sl->votes = binVotes[i];
         result.ranked.push_back(std::move(*sl));

@@ -3,8 +3,9 @@
 // the view votes, with weight gap / 2, for the light L* that would fill the middle of its largest
 // angular gap; votes are binned 36 × 36 over azimuth and polar angle in the view's camera frame;
 // the 10 heaviest bins' mean directions are then scored by simulating each: its shadow map, and for
-// every visible vertex it lights, how far (in θ) the sample it would give lies from the vertex's
-// closest existing sample. With candidates (a dome), the candidates are scored instead.
+// every visible vertex it lights, how far the sample it would give lies from the vertex's existing
+// ones (SuggestMeasure: METHOD's θ distance, or the default angle between lights). With candidates
+// (a dome), the candidates are scored instead.
 // Samples of every view's photos count. Directions are world-frame unit vectors towards the light.
 #include <Eigen/Core>
 #include <numbers>
@@ -23,7 +24,21 @@
 
 namespace relume::suggest {
 
+// How far a simulated sample lies from a vertex's existing ones, and how the vertices' gains make a
+// candidate's score.
+enum class SuggestMeasure {
+    // The angle between the candidate and the nearest light that gave the vertex a kept sample (at
+    // most π/2; a vertex without a sample gains π/2), averaged over the vertices the candidate
+    // lights. The default: on the mini-dome experiment it beats random orders where the paper's
+    // measure does not (README "Next light").
+    LightAngle,
+    // METHOD.md and the paper: the distance in θ = ∠(R, E) to the vertex's closest sample angle
+    // (clamped to θ_max), summed over the vertices the candidate lights.
+    Reflection,
+};
+
 struct SuggestOptions {
+    SuggestMeasure measure = SuggestMeasure::LightAngle;
     double margin = std::numbers::pi / 4;  // anchor θ_max = ∠(E, N) + margin
     int azimuthBins = 36, polarBins = 36;
     int representatives = 10;  // heaviest bins scored by simulation
@@ -41,8 +56,9 @@ struct Candidate {
 
 struct ScoredLight {
     Candidate light;
-    double score = 0;      // Σ over lit visible vertices of the θ distance to their closest sample, radians
-    double meanGainDeg = 0;  // score / visible vertices, degrees: the expected gain per vertex
+    double score = 0;      // the ranking, radians: Reflection: Σ over lit visible vertices of the θ distance to
+                           // their closest sample; LightAngle: the mean over them of the light's angle gain
+    double meanGainDeg = 0;  // Σ gains / visible vertices, degrees: the expected gain per vertex
     std::size_t lit = 0;     // visible vertices it lights
     double votes = 0;        // vote weight of its bin (voted bins only)
 };
@@ -54,6 +70,7 @@ struct SuggestResult {
 };
 
 struct ViewSamples;
+struct LightOrder;
 
 // The scoring on the GPU (suggest/gpu_scoring.cpp): each candidate's shadow map rasterised and
 // every voting vertex scored by a compute shader (shaders/score_lights.comp) with the CPU's
@@ -63,9 +80,10 @@ public:
     static Expected<GpuScorer> create(gpu::Context& context);
     // The view's samples, uploaded once per suggestion.
     Status prepare(const model::Mesh& mesh, const ViewSamples& samples);
-    // Per voting vertex: its gain (0 when unlit) and whether the light reaches it.
+    // Per voting vertex: its gain (0 when unlit) and whether the light reaches it. nearer: the
+    // photos nearest the light first (the light measure only).
     Status score(const model::Mesh& mesh, const Eigen::Vector3f& light, const SuggestOptions& options,
-                 std::vector<float>& partial, std::vector<std::uint8_t>& lit);
+                 const LightOrder& nearer, std::vector<float>& partial, std::vector<std::uint8_t>& lit);
 
 private:
     GpuScorer(gpu::Context& context, raster::GpuRasterizer rasterizer, gpu::ComputeProgram program)
@@ -75,8 +93,9 @@ private:
     gpu::ComputeProgram m_program;
     raster::GpuMesh m_mesh;
     std::size_t m_count = 0;
+    std::uint32_t m_photoWords = 0;
     gpu::Buffer m_vertices{gpu::NoCreate}, m_eyes{gpu::NoCreate}, m_thetaMax{gpu::NoCreate},
-        m_offsets{gpu::NoCreate}, m_angles{gpu::NoCreate};
+        m_offsets{gpu::NoCreate}, m_angles{gpu::NoCreate}, m_photoBits{gpu::NoCreate};
 };
 
 // view: the view's camera. candidates: score these instead of the voted bins. gpu: score on it.

@@ -72,6 +72,18 @@ TEST(CliSuggest, RanksCandidatesFromAnLpFile) {
                               "--exclude-used", "--count", "20", "--json"});
     ASSERT_EQ(unused.size(), 2u);
     for (const auto& item : unused) EXPECT_GE(item["index"].get<int>(), count);
+    // Both measures put the two new lights first: the used ones gain (nearly) nothing.
+    for (const char* measure : {"light", "reflection"}) {
+        auto both = relumeJson({"suggest", p.project.string(), "--view", "0", "--candidates", (p.dir / "dome.lp").string(),
+                                "--measure", measure, "--count", "2", "--json"});
+        ASSERT_EQ(both.size(), 2u) << measure;
+        for (const auto& item : both) EXPECT_GE(item["index"].get<int>(), count) << measure;
+    }
+    const auto before = test::snapshot(p.project);
+    const auto badMeasure = runRelume({"suggest", p.project.string(), "--view", "0", "--measure", "theta"});
+    EXPECT_EQ(badMeasure.exitCode, 2);
+    EXPECT_NE(badMeasure.err.find("--measure"), std::string::npos) << badMeasure.err;
+    EXPECT_EQ(test::snapshot(p.project), before);
     // Every candidate already used: a clear error.
     const auto all = runRelume({"suggest", p.project.string(), "--view", "0", "--candidates", p.files.lights.string(),
                                 "--exclude-used"});

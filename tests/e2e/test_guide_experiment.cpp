@@ -14,37 +14,71 @@
 namespace relume {
 namespace {
 
-TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
-    test::TempDir dir;
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res4.ply"));
-    ASSERT_TRUE(loaded);
+// The experiment on a bunny mesh under the experiments' material; `shape` sets the dome's size.
+template <typename Shape>
+Expected<pipeline::GuideResult> runBunnyDome(const test::TempDir& dir, const char* mesh, Shape shape) {
+    auto loaded = io::loadMesh(test::dataPath(std::string("meshes/bunny/") + mesh));
+    if (!loaded) return std::unexpected(loaded.error());
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
     pipeline::GuideExperimentSpec spec;
     spec.name = "bunny";
     spec.mesh = &loaded->mesh;
     spec.material = &material;
-    spec.domeLights = 16;
-    spec.controlLights = 4;
-    spec.maxPhotos = 9;
-    spec.randomOrders = 2;
-    spec.width = 120;
-    spec.height = 90;
-    auto r = pipeline::runGuideExperiment(dir.path(), spec);
+    shape(spec);
+    return pipeline::runGuideExperiment(dir.path(), spec);
+}
+
+TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
+    test::TempDir dir;
+    auto r = runBunnyDome(dir, "bun_zipper_res4.ply", [](pipeline::GuideExperimentSpec& spec) {
+        spec.domeLights = 16;
+        spec.controlLights = 4;
+        spec.maxPhotos = 9;
+        spec.randomOrders = 2;
+        spec.width = 120;
+        spec.height = 90;
+    });
     ASSERT_TRUE(r) << r.error().message;
     ASSERT_EQ(r->photos.size(), 5u);  // 5 … 9 photos
-    for (const char* order : {"suggested", "random 1", "random 2", "random median", "uniform"}) {
+    for (const char* order : {"suggested", "suggested reflection", "random 1", "random 2", "random median", "uniform"}) {
         ASSERT_EQ(r->curve(order).psnr.size(), 5u) << order;
         for (double v : r->curve(order).psnr) EXPECT_GT(v, 10.0) << order;
     }
     // Every order starts from the same five lights.
     EXPECT_DOUBLE_EQ(r->curve("suggested").psnr[0], r->curve("random 1").psnr[0]);
+    EXPECT_DOUBLE_EQ(r->curve("suggested reflection").psnr[0], r->curve("random 1").psnr[0]);
     EXPECT_DOUBLE_EQ(r->curve("uniform").psnr[0], r->curve("random 2").psnr[0]);
     EXPECT_GT(r->allLightsPsnr, 15.0);
     ASSERT_TRUE(pipeline::writeGuideCsv(dir / "g.csv", *r));
     ASSERT_TRUE(pipeline::writeGuidePlot(dir / "g.png", *r));
     const std::string csv = test::readText(dir / "g.csv");
-    EXPECT_EQ(csv.rfind("photos,suggested,random 1,random 2,random median,uniform\n5,", 0), 0u) << csv;
+    EXPECT_EQ(csv.rfind("photos,suggested,suggested reflection,random 1,random 2,random median,uniform\n5,", 0), 0u) << csv;
     EXPECT_FALSE(cv::imread((dir / "g.png").string()).empty());
+}
+
+// The suggestion's figure (issue: guided acquisition), held on a shorter run of the mini-dome
+// experiment than `relume bench --only guide` (15 photos, 3 random orders, 240 × 180): from the
+// same five start lights, the suggested order's control PSNR at 12 and 15 photos is above the median
+// random order's and well above the order of the paper's θ measure (measured: 31.33 / 32.54 dB
+// against 30.64 / 31.59 for the random median and 27.15 / 28.64 with θ; the farthest-point uniform
+// order, 32.23 / 33.01, is better on this short run, not on the bench's).
+TEST(GuideExperiment, SuggestedOrderBeatsRandomOrdersOnTheBunnyDome) {
+    test::TempDir dir;
+    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](pipeline::GuideExperimentSpec& spec) {
+        spec.maxPhotos = 15;
+        spec.randomOrders = 3;
+        spec.width = 240;
+        spec.height = 180;
+    });
+    ASSERT_TRUE(r) << r.error().message;
+    for (int photos : {12, 15}) {
+        const double suggested = r->psnrAt("suggested", photos);
+        std::printf("%d photos: suggested %.2f, reflection %.2f, random median %.2f, uniform %.2f dB\n", photos, suggested,
+                    r->psnrAt("suggested reflection", photos), r->psnrAt("random median", photos),
+                    r->psnrAt("uniform", photos));
+        EXPECT_GT(suggested, r->psnrAt("random median", photos) + 0.3) << photos << " photos";
+        EXPECT_GT(suggested, r->psnrAt("suggested reflection", photos) + 2.0) << photos << " photos";
+    }
 }
 
 }  // namespace
@@ -74,3 +108,4 @@ TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
 }
 
 }  // namespace relume
+

@@ -147,7 +147,8 @@ TEST(GpuRender, EveryModelRendersAsOnTheCpu) {
 namespace relume {
 
 // The next-light suggestion scored on the GPU (suggest::GpuScorer) against the CPU's scoring: the
-// same candidates in the same order with the same scores, voted bins and a dome of candidates.
+// same candidates in the same order with the same scores, voted bins and a dome of candidates,
+// with both measures.
 TEST(GpuSuggest, ScoresTheCandidatesAsTheCpu) {
     RELUME_REQUIRE_GL(ctx);
     auto scorer = suggest::GpuScorer::create(ctx);
@@ -160,10 +161,14 @@ TEST(GpuSuggest, ScoresTheCandidatesAsTheCpu) {
     std::vector<suggest::Candidate> dome;
     for (const auto& lp : synth::hemisphereLights(40, 10, 85, 0.5, 3))
         dome.push_back({model::lpToWorld(lp, camera), "", static_cast<int>(dome.size())});
+    for (const auto measure : {suggest::SuggestMeasure::LightAngle, suggest::SuggestMeasure::Reflection})
     for (const bool voted : {true, false}) {
+        SCOPED_TRACE(measure == suggest::SuggestMeasure::LightAngle ? "light measure" : "reflection measure");
+        suggest::SuggestOptions options;
+        options.measure = measure;
         const auto candidates = voted ? std::nullopt : std::optional(dome);
-        auto cpu = suggest::suggestLights(mesh, store, camera, {}, candidates);
-        auto gpu = suggest::suggestLights(mesh, store, camera, {}, candidates, Job::quiet(), &*scorer);
+        auto cpu = suggest::suggestLights(mesh, store, camera, options, candidates);
+        auto gpu = suggest::suggestLights(mesh, store, camera, options, candidates, Job::quiet(), &*scorer);
         ASSERT_TRUE(cpu && gpu) << (gpu ? cpu.error().message : gpu.error().message);
         ASSERT_EQ(cpu->ranked.size(), gpu->ranked.size());
         ASSERT_GE(cpu->ranked.size(), voted ? 5u : 40u);

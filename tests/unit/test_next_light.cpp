@@ -1,7 +1,10 @@
 // The next-light suggestion (METHOD.md "Coverage and the next light") on an icosphere whose
-// samples come from lights bunched on one side: the suggestion must point away from them, score
-// more than re-taking a used light, and ranking candidates must put the used ones last.
+// samples come from lights bunched on one side: with either measure the suggestion must point away
+// from them, score more than re-taking a used light, and ranking candidates must put the used ones
+// last; the light measure's score is the mean angle gained over the vertices a light reaches.
 #include <gtest/gtest.h>
+
+#include <numbers>
 
 #include "model/light.h"
 #include "suggest/next_light.h"
@@ -47,9 +50,24 @@ Scene bunchedScene() {
     return s;
 }
 
-TEST(NextLight, PointsAwayFromTheLightsAlreadyTakenAndBeatsRetakingOne) {
+class NextLightMeasures : public ::testing::TestWithParam<suggest::SuggestMeasure> {
+protected:
+    suggest::SuggestOptions options() const {
+        suggest::SuggestOptions o;
+        o.measure = GetParam();
+        return o;
+    }
+};
+
+INSTANTIATE_TEST_SUITE_P(Both, NextLightMeasures,
+                         ::testing::Values(suggest::SuggestMeasure::LightAngle, suggest::SuggestMeasure::Reflection),
+                         [](const auto& param) {
+                             return std::string(param.param == suggest::SuggestMeasure::LightAngle ? "Light" : "Reflection");
+                         });
+
+TEST_P(NextLightMeasures, PointsAwayFromTheLightsAlreadyTakenAndBeatsRetakingOne) {
     const Scene s = bunchedScene();
-    auto result = suggest::suggestLights(s.mesh, s.store, s.camera);
+    auto result = suggest::suggestLights(s.mesh, s.store, s.camera, options());
     ASSERT_TRUE(result) << result.error().message;
     ASSERT_FALSE(result->ranked.empty());
     EXPECT_GT(result->visible, 500u);
@@ -57,14 +75,14 @@ TEST(NextLight, PointsAwayFromTheLightsAlreadyTakenAndBeatsRetakingOne) {
     for (const auto& l : s.lights) EXPECT_GT(angleDeg(best.light.world, l), 40.0) << "too close to a light already taken";
     for (std::size_t i = 1; i < result->ranked.size(); ++i) EXPECT_GE(best.score, result->ranked[i].score);
     // Simulating a used light: its samples would duplicate existing ones.
-    auto retake = suggest::suggestLights(s.mesh, s.store, s.camera, {},
+    auto retake = suggest::suggestLights(s.mesh, s.store, s.camera, options(),
                                          std::vector<suggest::Candidate>{{s.lights[0], "used", 0}});
     ASSERT_TRUE(retake) << retake.error().message;
     EXPECT_GT(best.score, 5.0 * retake->ranked.front().score);
     EXPECT_GT(best.meanGainDeg, 5.0);
 }
 
-TEST(NextLight, RanksCandidatesUsedOnesLast) {
+TEST_P(NextLightMeasures, RanksCandidatesUsedOnesLast) {
     const Scene s = bunchedScene();
     std::vector<suggest::Candidate> dome;
     int index = 0;
@@ -76,12 +94,44 @@ TEST(NextLight, RanksCandidatesUsedOnesLast) {
             ++index;
         }
     dome.push_back({s.lights[2], "used", index});
-    auto result = suggest::suggestLights(s.mesh, s.store, s.camera, {}, dome);
+    auto result = suggest::suggestLights(s.mesh, s.store, s.camera, options(), dome);
     ASSERT_TRUE(result) << result.error().message;
     ASSERT_EQ(result->ranked.size(), dome.size());
     EXPECT_EQ(result->ranked.back().light.name, "used");
     EXPECT_GE(result->ranked.front().light.index, 0);
     EXPECT_GT(angleDeg(result->ranked.front().light.world, s.lights[0]), 40.0);
+}
+
+// One photo: a candidate 30° from its light gains 30° at every vertex both light, and the whole
+// hemisphere radius, 90°, where only the candidate reaches; the score is the mean over the vertices
+// it lights, the expected gain the sum over the visible ones.
+TEST(NextLight, TheLightMeasureScoresTheMeanAngleGained) {
+    Scene s;
+    const Eigen::Vector3d first(0.0, 0.0, 1.0);
+    s.addPhoto(first);
+    const double tilt = 30 * kDeg;
+    const Eigen::Vector3d candidateLp(std::sin(tilt), 0.0, std::cos(tilt));
+    const Eigen::Vector3d candidate = model::lpToWorld(candidateLp, s.camera);
+    auto result = suggest::suggestLights(s.mesh, s.store, s.camera, {},
+                                         std::vector<suggest::Candidate>{{candidate, "tilted", 0}});
+    ASSERT_TRUE(result) << result.error().message;
+    const Eigen::Vector3f l0 = s.lights[0].cast<float>(), l1 = candidate.cast<float>(), c = s.camera.center().cast<float>();
+    double sum = 0;
+    std::size_t lit = 0, visible = 0;
+    for (std::uint32_t v = 0; v < s.mesh.vertexCount(); ++v) {
+        const Eigen::Vector3f& n = s.mesh.normals[v];
+        if (!(n.dot((c - s.mesh.positions[v]).normalized()) > 0.2f)) continue;
+        ++visible;
+        if (!(n.dot(l1) > 0.05f)) continue;
+        ++lit;
+        sum += n.dot(l0) > 0.05f ? tilt : std::numbers::pi / 2;
+    }
+    ASSERT_GT(lit, 500u);
+    const auto& scored = result->ranked.front();
+    EXPECT_NEAR(static_cast<double>(result->visible), static_cast<double>(visible), 0.01 * visible);
+    EXPECT_NEAR(static_cast<double>(scored.lit), static_cast<double>(lit), 0.01 * lit);
+    EXPECT_NEAR(scored.score, sum / lit, 0.01 * sum / lit);
+    EXPECT_NEAR(scored.meanGainDeg, sum / visible / kDeg, 0.02 * sum / visible / kDeg);
 }
 
 TEST(NextLight, WorksFromNoSampleAtAllAndRefusesAViewSeeingNothing) {
