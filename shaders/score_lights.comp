@@ -3,8 +3,9 @@
 // rasterize_depth.comp left), then θ of the sample the light would give (the same polynomial
 // acos), and its distance to the closest existing sample angle (binary search in the vertex's
 // sorted angles); a vertex without samples gains its whole range θ_max. With the light measure
-// (pf[19] = 1): the angle to the nearest light that reached the vertex (the first of the photos
-// nearest the candidate, in the CPU's order and with its cosines, that kept it), at most π/2.
+// (pf[19] = 1): the angle to the nearest light that gave the vertex a kept sample (the first of
+// the photos nearest the candidate, in the CPU's order and with its cosines, that kept it), at
+// most π/2.
 layout(local_size_x = 64) in;
 
 #include "common.glsl"

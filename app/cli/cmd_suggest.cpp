@@ -65,9 +65,9 @@ Status runSuggest(const SuggestArgs& a, const GlobalOptions& g) {
     for (std::size_t i = 0; i < list.size(); ++i) {
         const auto& j = list[i];
         const auto lp = j["light_lp"];
-        std::printf("%zu. azimuth %5.1f°, elevation %4.1f°  (lp %.3f %.3f %.3f)  expected gain %.2f° per vertex%s%s\n", i + 1,
-                    j["azimuth_deg"].get<double>(), j["elevation_deg"].get<double>(), lp[0].get<double>(),
-                    lp[1].get<double>(), lp[2].get<double>(), j["mean_gain_deg"].get<double>(),
+        std::printf("%zu. azimuth %5.1f°, elevation %4.1f°  (lp %.3f %.3f %.3f)  score %.4f, expected gain %.2f° per visible vertex%s%s\n",
+                    i + 1, j["azimuth_deg"].get<double>(), j["elevation_deg"].get<double>(), lp[0].get<double>(),
+                    lp[1].get<double>(), lp[2].get<double>(), j["score"].get<double>(), j["mean_gain_deg"].get<double>(),
                     j.contains("name") ? ", candidate " : "", j.contains("name") ? j["name"].get<std::string>().c_str() : "");
     }
     return {};
@@ -93,7 +93,7 @@ void addSuggestCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--count", a->count, "how many to print, best first (default 3)");
     c->add_option("--measure", a->measure,
                   "how a candidate's new samples are scored against each vertex's existing ones: light (default;\n"
-                  "the angle to the nearest light that reached the vertex, the mean over the vertices it lights)\n"
+                  "the angle to the nearest light that gave the vertex a kept sample, the mean over the vertices it lights)\n"
                   "or reflection (METHOD.md and the paper: the distance in θ = ∠(R, E), summed); README \"Next light\"")
         ->check(CLI::IsMember({"light", "reflection"}));
     c->add_flag("--json", a->json, "machine-readable: a list, best first (README \"JSON output\")");

@@ -2,8 +2,9 @@
 // The paper's mini-dome experiment (issue "guided acquisition", paper 5.2): one view, a dome of
 // light directions rendered as photos, 10 control photos held out. From the same 5 start lights,
 // photos are added one at a time: the best-ranked remaining dome light (relume suggest's
-// candidates mode, with its default measure and with the paper's θ), several random orders, and a uniform order (each next light the one farthest
-// from all taken, so every prefix is an even subset). After each photo the project is refitted
+// candidates mode, with its default measure and with the paper's θ), several random orders, and
+// a uniform order (each next light the one farthest from all taken, so every prefix is an even
+// subset). After each photo the project is refitted
 // and the control PSNR (sRGB) measured. The real pipeline throughout: photos on disk, a project,
 // projection, fit, validation.
 #include <filesystem>

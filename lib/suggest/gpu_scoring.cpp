@@ -44,6 +44,8 @@ Status GpuScorer::prepare(const model::Mesh& mesh, const ViewSamples& s) {
 Status GpuScorer::score(const model::Mesh& mesh, const Eigen::Vector3f& light, const SuggestOptions& o,
                         const LightOrder& nearer, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
     if (auto st = m_context->makeCurrent(); !st) return st;
+    if (o.measure == SuggestMeasure::LightAngle && static_cast<std::size_t>(m_photoWords) * 32 < nearer.cosines.size())
+        return fail("the GPU suggestion was prepared without the photos each vertex kept (internal error)");
     const Eigen::Vector3f l = light;
     const raster::ShadowFrame frame = raster::ShadowMap::frameFor(mesh, l, o.shadowMapSize);
     auto shadow = m_rasterizer.rasterize(raster::ShadowMap::screenVertices(mesh, frame), m_mesh, o.shadowMapSize,

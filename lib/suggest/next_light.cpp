@@ -232,8 +232,14 @@ Expected<ScoredLight> score(const model::Mesh& mesh, const samples::SampleStore&
     out.meanGainDeg = s.vertices.empty() ? 0.0 : out.score / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
     // The light measure ranks by the mean gain of the vertices the light reaches: a sum favours
     // the high lights that reach the most vertices, and leaves the low ones, which the control
-    // photos (and the object's relighting) need as much, to the end.
-    if (o.measure == SuggestMeasure::LightAngle) out.score = out.lit ? out.score / static_cast<double>(out.lit) : 0.0;
+    // photos (and the object's relighting) need as much, to the end. A light counts as reaching
+    // at least kMinLitShare of the visible vertices, so that a few unsampled vertices at the
+    // horizon cannot outrank the lights the whole view needs.
+    if (o.measure == SuggestMeasure::LightAngle) {
+        constexpr double kMinLitShare = 0.05;
+        const double reach = std::max(static_cast<double>(out.lit), kMinLitShare * static_cast<double>(s.vertices.size()));
+        out.score = reach > 0 ? out.score / reach : 0.0;
+    }
     return out;
 }
 
@@ -317,8 +323,11 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         if (i < binVotes.size()) sl->votes = binVotes[i];
         result.ranked.push_back(std::move(*sl));
     }
-    std::stable_sort(result.ranked.begin(), result.ranked.end(),
-                     [](const ScoredLight& a, const ScoredLight& b) { return a.score > b.score; });
+    // Equal scores (every vertex without a sample gains the same with the light measure): the
+    // light that reaches more vertices first.
+    std::stable_sort(result.ranked.begin(), result.ranked.end(), [](const ScoredLight& a, const ScoredLight& b) {
+        return a.score > b.score || (a.score == b.score && a.lit > b.lit);
+    });
     job.report(1.0, "simulating candidate lights");
     return result;
 }

@@ -29,7 +29,7 @@ namespace relume::suggest {
 enum class SuggestMeasure {
     // The angle between the candidate and the nearest light that gave the vertex a kept sample (at
     // most π/2; a vertex without a sample gains π/2), averaged over the vertices the candidate
-    // lights. The default: on the mini-dome experiment it beats random orders where the paper's
+    // lights (counted as at least 5 % of the visible vertices). The default: on the mini-dome experiment it beats random orders where the paper's
     // measure does not (README "Next light").
     LightAngle,
     // METHOD.md and the paper: the distance in θ = ∠(R, E) to the vertex's closest sample angle
@@ -57,7 +57,8 @@ struct Candidate {
 struct ScoredLight {
     Candidate light;
     double score = 0;      // the ranking, radians: Reflection: Σ over lit visible vertices of the θ distance to
-                           // their closest sample; LightAngle: the mean over them of the light's angle gain
+                           // their closest sample; LightAngle: the mean over them (counted as at least 5 %
+                           // of the visible vertices) of the light's angle gain
     double meanGainDeg = 0;  // Σ gains / visible vertices, degrees: the expected gain per vertex
     std::size_t lit = 0;     // visible vertices it lights
     double votes = 0;        // vote weight of its bin (voted bins only)

@@ -1,7 +1,8 @@
 #pragma once
 // What the next-light suggestion knows of a view (suggest/next_light.cpp), shared with the GPU
 // twin of its scoring (suggest/gpu_scoring.cpp): the visible vertices with their sorted sample
-// angles θ (CSR), their eye vectors and θ_max, and for the light measure which photos reached them.
+// angles θ (CSR), their eye vectors and θ_max, and for the light measure which photos gave
+// each a kept sample.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>

@@ -61,7 +61,7 @@ TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
 // same five start lights, the suggested order's control PSNR at 12 and 15 photos is above the median
 // random order's and well above the order of the paper's θ measure (measured: 31.33 / 32.54 dB
 // against 30.64 / 31.59 for the random median and 27.15 / 28.64 with θ; the farthest-point uniform
-// order, 32.23 / 33.01, is better on this short run, not on the bench's).
+// order, 32.23 / 33.01, is better here, as on the bench's dragon and its first bunny photos).
 TEST(GuideExperiment, SuggestedOrderBeatsRandomOrdersOnTheBunnyDome) {
     test::TempDir dir;
     auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](pipeline::GuideExperimentSpec& spec) {
@@ -73,9 +73,6 @@ TEST(GuideExperiment, SuggestedOrderBeatsRandomOrdersOnTheBunnyDome) {
     ASSERT_TRUE(r) << r.error().message;
     for (int photos : {12, 15}) {
         const double suggested = r->psnrAt("suggested", photos);
-        std::printf("%d photos: suggested %.2f, reflection %.2f, random median %.2f, uniform %.2f dB\n", photos, suggested,
-                    r->psnrAt("suggested reflection", photos), r->psnrAt("random median", photos),
-                    r->psnrAt("uniform", photos));
         EXPECT_GT(suggested, r->psnrAt("random median", photos) + 0.3) << photos << " photos";
         EXPECT_GT(suggested, r->psnrAt("suggested reflection", photos) + 2.0) << photos << " photos";
     }
@@ -108,4 +105,3 @@ TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
 }
 
 }  // namespace relume
-

@@ -161,24 +161,25 @@ TEST(GpuSuggest, ScoresTheCandidatesAsTheCpu) {
     std::vector<suggest::Candidate> dome;
     for (const auto& lp : synth::hemisphereLights(40, 10, 85, 0.5, 3))
         dome.push_back({model::lpToWorld(lp, camera), "", static_cast<int>(dome.size())});
-    for (const auto measure : {suggest::SuggestMeasure::LightAngle, suggest::SuggestMeasure::Reflection})
-    for (const bool voted : {true, false}) {
-        SCOPED_TRACE(measure == suggest::SuggestMeasure::LightAngle ? "light measure" : "reflection measure");
-        suggest::SuggestOptions options;
-        options.measure = measure;
-        const auto candidates = voted ? std::nullopt : std::optional(dome);
-        auto cpu = suggest::suggestLights(mesh, store, camera, options, candidates);
-        auto gpu = suggest::suggestLights(mesh, store, camera, options, candidates, Job::quiet(), &*scorer);
-        ASSERT_TRUE(cpu && gpu) << (gpu ? cpu.error().message : gpu.error().message);
-        ASSERT_EQ(cpu->ranked.size(), gpu->ranked.size());
-        ASSERT_GE(cpu->ranked.size(), voted ? 5u : 40u);
-        for (std::size_t i = 0; i < cpu->ranked.size(); ++i) {
-            EXPECT_EQ(cpu->ranked[i].light.world, gpu->ranked[i].light.world) << i;
-            EXPECT_NEAR(cpu->ranked[i].score, gpu->ranked[i].score, 1e-5 * cpu->ranked[i].score) << i;
-            EXPECT_EQ(cpu->ranked[i].lit, gpu->ranked[i].lit) << i;
+    for (const auto measure : {suggest::SuggestMeasure::LightAngle, suggest::SuggestMeasure::Reflection}) {
+        for (const bool voted : {true, false}) {
+            SCOPED_TRACE(measure == suggest::SuggestMeasure::LightAngle ? "light measure" : "reflection measure");
+            suggest::SuggestOptions options;
+            options.measure = measure;
+            const auto candidates = voted ? std::nullopt : std::optional(dome);
+            auto cpu = suggest::suggestLights(mesh, store, camera, options, candidates);
+            auto gpu = suggest::suggestLights(mesh, store, camera, options, candidates, Job::quiet(), &*scorer);
+            ASSERT_TRUE(cpu && gpu) << (gpu ? cpu.error().message : gpu.error().message);
+            ASSERT_EQ(cpu->ranked.size(), gpu->ranked.size());
+            ASSERT_GE(cpu->ranked.size(), voted ? 5u : 40u);
+            for (std::size_t i = 0; i < cpu->ranked.size(); ++i) {
+                EXPECT_EQ(cpu->ranked[i].light.world, gpu->ranked[i].light.world) << i;
+                EXPECT_NEAR(cpu->ranked[i].score, gpu->ranked[i].score, 1e-5 * cpu->ranked[i].score) << i;
+                EXPECT_EQ(cpu->ranked[i].lit, gpu->ranked[i].lit) << i;
+            }
+            EXPECT_GT(cpu->ranked.front().lit, 1000u);
+            EXPECT_LT(cpu->ranked.back().lit, cpu->visible) << "some candidates must leave vertices in shadow";
         }
-        EXPECT_GT(cpu->ranked.front().lit, 1000u);
-        EXPECT_LT(cpu->ranked.back().lit, cpu->visible) << "some candidates must leave vertices in shadow";
     }
 }
 

@@ -102,7 +102,7 @@ TEST_P(NextLightMeasures, RanksCandidatesUsedOnesLast) {
     EXPECT_GT(angleDeg(result->ranked.front().light.world, s.lights[0]), 40.0);
 }
 
-// One photo: a candidate 30° from its light gains 30° at every vertex both light, and the whole
+// One photo: a candidate 30° from its light gains 30° at every vertex both lights reach, and the whole
 // hemisphere radius, 90°, where only the candidate reaches; the score is the mean over the vertices
 // it lights, the expected gain the sum over the visible ones.
 TEST(NextLight, TheLightMeasureScoresTheMeanAngleGained) {
