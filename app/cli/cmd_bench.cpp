@@ -52,6 +52,7 @@ struct BenchArgs {
     std::vector<int> photos;
     std::string scene, region, against;
     std::vector<std::string> items;
+    int maxPhotos = 0;
 };
 
 // Collects the runs while printing them as usual.
@@ -599,7 +600,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     // The guided-acquisition experiments: minutes of work, only when asked for.
     const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
     const GuideBenchArgs guideArgs{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work),
-                                   work, sharedDataFolder()};
+                                   work, sharedDataFolder(), a.maxPhotos};
     if (a.only == "guide" || a.only == "propagation") {
         const bool guide = a.only == "guide";
         if (!a.json)
@@ -660,6 +661,9 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                   "align, sceaux: what each photo is compared with: geometry (renders of the mesh), photos (the\n"
                   "mesh textured by the other photos at their reference cameras) or both (default both)")
         ->check(CLI::IsMember({"geometry", "photos", "both"}));
+    c->add_option("--max-photos", args->maxPhotos, "guide: photos per order, start lights included (default 40, at\n"
+                                                   "most the dome's 104 lights; more photos, longer runs)")
+        ->check(CLI::Range(6, 104));
     c->add_option("--work", args->work, "keep the experiments' projects in this folder");
     c->add_flag("--json", args->json, "machine-readable output");
     c->callback([args, &g, &code] { code = runCommand([&] { return runBench(*args, g); }); });

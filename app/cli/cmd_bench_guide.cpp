@@ -1,5 +1,6 @@
 #include "cmd_bench_guide.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -88,6 +89,7 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
             spec.width = 160;
             spec.height = 120;
         }
+        if (a.maxPhotos) spec.maxPhotos = std::min(a.maxPhotos, spec.domeLights);
         if (!a.json)
             std::cerr << "guide experiment on the " << scene.name << " (" << loaded->mesh.vertexCount() << " vertices): "
                       << spec.domeLights << " dome lights, " << spec.controlLights << " control photos, "

@@ -16,6 +16,7 @@ struct GuideBenchArgs {
     std::filesystem::path out;       // CSV and PNG go here
     std::filesystem::path work;      // the experiments' projects
     std::filesystem::path data;      // the shared data folder
+    int maxPhotos = 0;               // guide: photos per order (0: the experiment's default, 40)
 };
 
 Expected<nlohmann::json> runGuideBench(const GuideBenchArgs& args, const Job& job);

@@ -329,6 +329,14 @@ TEST(Cli, HelpTeachesEveryCommand) {
     EXPECT_NE(unknown.err.find("relume: error:"), std::string::npos);
 }
 
+TEST(Cli, BenchRefusesAGuideRunShorterThanItsStartOrLongerThanItsDome) {
+    for (const char* photos : {"3", "105"}) {
+        const auto r = runRelume({"bench", "--only", "guide", "--max-photos", photos});
+        EXPECT_EQ(r.exitCode, 2) << photos;
+        EXPECT_NE(r.err.find("--max-photos"), std::string::npos) << r.err;
+    }
+}
+
 TEST(Cli, ImportRtiBuildsAReliefAndValidates) {
     auto& a = acquisition();
     const fs::path p = a.dir / "item3.relume";
