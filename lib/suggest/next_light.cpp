@@ -79,13 +79,15 @@ void gatherRange(const model::Mesh& mesh, const samples::SampleStore& store, con
         sortByDescendingX(order, x);
         // θ = acos(x) falls as x rises, and the clamps keep the order: the angles come out sorted.
         angles.clear();
-        for (const std::uint32_t i : order)
-            if (photos[i].has(v)) angles.push_back(std::min(acosFast(std::clamp(x[i], -1.0f, 1.0f)), thetaMax));
-        if (o.measure == SuggestMeasure::LightAngle) {
-            const std::size_t first = s.photoBits.size();
-            s.photoBits.resize(first + s.photoWords, 0u);
-            for (std::uint32_t i = 0; i < photos.size(); ++i)
-                if (photos[i].has(v)) s.photoBits[first + i / 32] |= 1u << (i % 32);
+        std::uint32_t* bits = nullptr;  // the light measure's bits of this vertex
+        if (s.photoWords) {
+            s.photoBits.resize(s.photoBits.size() + s.photoWords, 0u);
+            bits = s.photoBits.data() + s.photoBits.size() - s.photoWords;
+        }
+        for (const std::uint32_t i : order) {
+            if (!photos[i].has(v)) continue;
+            angles.push_back(std::min(acosFast(std::clamp(x[i], -1.0f, 1.0f)), thetaMax));
+            if (bits) bits[i / 32] |= 1u << (i % 32);
         }
         s.vertices.push_back(v);
         s.eyes.push_back(e);
@@ -121,6 +123,7 @@ ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& s
     s.thetaMax.reserve(vertices);
     s.offsets.reserve(vertices + 1);
     s.angles.reserve(angles);
+    s.photoBits.reserve(vertices * photoWords);
     s.offsets.push_back(0);
     for (const auto& part : parts) {
         const auto base = static_cast<std::uint32_t>(s.angles.size());
