@@ -44,6 +44,7 @@ endfunction()
 
 add_subdirectory(lib)
 add_subdirectory(app/cli)
+add_subdirectory(app/studio)
 include(packaging/cpack.cmake)
 
 if(RELUME_BUILD_TESTS)

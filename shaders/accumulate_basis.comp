@@ -4,6 +4,8 @@
 // each kept sample's basis input as samples::basisInput does, evaluates the basis with the
 // renderers' functions (reflectance.glsl) and adds φφᵀ (upper triangle, row by row) and φ y_c
 // in double precision, the layout of NormalEquations::row.
+// With uAdd the rows hold the sums so far and one photo's samples are added to them with uSign
+// (the twin of NormalEquations::add and subtract).
 layout(local_size_x = 64) in;
 
 #include "common.glsl"
@@ -20,7 +22,7 @@ layout(std430, binding = 3) readonly buffer Ranks { uint ranks[]; };  // kept sa
 layout(std430, binding = 4) readonly buffer Rgb { uint rgb[]; };      // 16-bit linear values, two per uint
 layout(std430, binding = 5) readonly buffer Centers { vec4 centers[]; };
 layout(std430, binding = 6) buffer Rows { double rows[]; };          // uStride per vertex
-layout(std430, binding = 7) writeonly buffer Counts { uint counts[]; };
+layout(std430, binding = 7) buffer Counts { uint counts[]; };
 layout(std430, binding = 8) readonly buffer Learned { float learned[]; };  // the learned model's basis
 layout(std430, binding = 9) readonly buffer SrgbTable { float srgbTable[]; };  // sRGB of every 16-bit value
 
@@ -31,6 +33,8 @@ uniform int uModel;        // model::ReflectanceModel
 uniform int uTerms;        // K
 uniform int uSrgb;         // 1: the sRGB fit domain
 uniform int uLearnedGrid;  // G of the learned basis
+uniform int uAdd;          // 1: add to the rows there (one photo), 0: replace them
+uniform double uSign;      // ±1 when adding
 
 float dot3(vec3 a, vec3 b) {
     precise float r = (a.x * b.x + a.y * b.y) + a.z * b.z;
@@ -53,7 +57,8 @@ void main() {
     const vec3 p = vertices[3u * v].xyz, n = vertices[3u * v + 1u].xyz;
     const mat3 frame = tangentFrame(vertices[3u * v + 2u].xyz);
     const uint base = v * uStride;
-    for (uint i = 0u; i < uStride; ++i) rows[base + i] = 0.0lf;
+    if (uAdd == 0)
+        for (uint i = 0u; i < uStride; ++i) rows[base + i] = 0.0lf;
     const int k = uTerms;
     const uint bOffset = base + uint(k * (k + 1) / 2);
     uint count = 0u;
@@ -81,15 +86,17 @@ void main() {
             const uint value = rgbValue(ph.offsets.z + 3u * index + ch);
             y[ch] = uSrgb != 0 ? double(srgbTable[value]) : double(value) * (1.0lf / 65535.0lf);
         }
-        // samples::addSampleToRow with sign +1.
+        // samples::addSampleToRow.
         uint g = base;
         for (int i = 0; i < k; ++i) {
-            const double si = double(phi[i]);
+            const double si = uSign * double(phi[i]);
             for (int j = i; j < k; ++j) rows[g++] += si * double(phi[j]);
         }
-        for (uint ch = 0u; ch < 3u; ++ch)
-            for (int i = 0; i < k; ++i) rows[bOffset + ch * uint(k) + uint(i)] += y[ch] * double(phi[i]);
+        for (uint ch = 0u; ch < 3u; ++ch) {
+            const double sy = uSign * y[ch];
+            for (int i = 0; i < k; ++i) rows[bOffset + ch * uint(k) + uint(i)] += sy * double(phi[i]);
+        }
         ++count;
     }
-    counts[v] = count;
+    counts[v] = uAdd == 0 ? count : uSign > 0.0lf ? counts[v] + count : counts[v] - count;
 }

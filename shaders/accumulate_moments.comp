@@ -2,6 +2,9 @@
 // samples::Moments::rebuild (lib/samples/moments.cpp). One invocation per vertex walks the photos
 // in the CPU's order (samples::accumulationOrder) and adds in double precision, with `precise`
 // arithmetic in the CPU's operation order, so that the sums agree to rounding.
+// With uAdd the chunk's moments hold the sums so far and one photo's samples are added to them
+// with uSign (the twin of Moments::add and subtract): its contribution summed from zero, then
+// added, as the CPU does.
 layout(local_size_x = 64) in;
 
 #include "common.glsl"
@@ -18,12 +21,14 @@ layout(std430, binding = 3) readonly buffer Bits { uint bits[]; };    // 64-bit 
 layout(std430, binding = 4) readonly buffer Ranks { uint ranks[]; };  // kept samples before each word, from the chunk's first
 layout(std430, binding = 5) readonly buffer Rgb { uint rgb[]; };      // 16-bit linear values, two per uint
 layout(std430, binding = 6) readonly buffer Centers { vec4 centers[]; };
-layout(std430, binding = 7) writeonly buffer Moments { double moments[]; };  // 19 per vertex
-layout(std430, binding = 8) writeonly buffer Counts { uint counts[]; };
+layout(std430, binding = 7) buffer Moments { double moments[]; };  // 19 per vertex
+layout(std430, binding = 8) buffer Counts { uint counts[]; };
 
 uniform uint uCount;       // vertices in this chunk
 uniform uint uPhotoCount;
 uniform int uCosine;       // 1: the cos-cubic model's weight N·L
+uniform int uAdd;          // 1: add to the moments there (one photo), 0: replace them
+uniform double uSign;      // ±1 when adding
 
 // samples/moments.cpp's dot3: (a0 b0 + a1 b1) + a2 b2.
 float dot3(vec3 a, vec3 b) {
@@ -83,6 +88,13 @@ void main() {
             t[4u * ch + 3u] += y * x3;
         }
         ++count;
+    }
+    if (uAdd != 0) {
+        // ±(0 + c) is exactly the CPU's sign·c, so the sums agree as a rebuild's do.
+        for (uint k = 0u; k < 7u; ++k) moments[19u * v + k] += uSign * s[k];
+        for (uint k = 0u; k < 12u; ++k) moments[19u * v + 7u + k] += uSign * t[k];
+        counts[v] = uSign > 0.0lf ? counts[v] + count : counts[v] - count;
+        return;
     }
     for (uint k = 0u; k < 7u; ++k) moments[19u * v + k] = s[k];
     for (uint k = 0u; k < 12u; ++k) moments[19u * v + 7u + k] = t[k];

@@ -228,7 +228,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      suggestOnce(st, paper, nullptr);
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(2);
-    benchmark::RegisterBenchmark(("add_photo_refit/" + sizes).c_str(),
+    const std::string addName = "add_photo_refit/" + sizes;
+    benchmark::RegisterBenchmark(addName.c_str(),
                                  [&, fitted](benchmark::State& st) {
                                      for (auto _ : st) {
                                          moments->add(w->mesh, w->extraPhoto, threads);
@@ -237,6 +238,26 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      }
                                  })
         ->Unit(benchmark::kMillisecond)->Iterations(5);
+    // The session's ingest on the GPU: the photo's samples added to the moments there (the
+    // moments go up and come back, samples/gpu_moments.h), then the fit there.
+    if (gpuFitter) {
+        fit::GpuFitOptions gpuOptions;
+        gpuOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        samples::GpuMomentsOptions momentOptions;
+        momentOptions.memoryBudget = gpuOptions.memoryBudget;
+        auto added = std::make_shared<samples::Moments>(*moments);
+        benchmark::RegisterBenchmark((addName + "/gpu").c_str(),
+                                     [&, added, gpuFitted, gpuOptions, momentOptions](benchmark::State& st) {
+                                         for (auto _ : st) {
+                                             if (auto r = gpuMoments->add(w->mesh, w->extraPhoto, +1.0, *added, momentOptions); !r)
+                                                 st.SkipWithError(r.error().message.c_str());
+                                             if (auto r = gpuFitter->fit(*added, {}, *gpuFitted, gpuOptions); !r)
+                                                 st.SkipWithError(r.error().message.c_str());
+                                             benchmark::DoNotOptimize(gpuFitted->coefficients.data());
+                                         }
+                                     })
+            ->Unit(benchmark::kMillisecond)->Iterations(5);
+    }
     // The same for every other model (general normal equations, fit/basis_fitter.h): one photo
     // added to equations that already hold 20 photos, then the refit of every vertex.
     for (const auto m : model::allModels()) {
@@ -453,6 +474,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double suggestCpu = seconds(suggestName, false), suggestGpu = seconds(suggestName, true);
         const double basisCpu = seconds(basisFitName, false), basisGpu = seconds(basisFitName, true);
         const double rebuildCpu = seconds(rebuildName, false), rebuildGpu = seconds(rebuildName, true);
+        const double addCpu = seconds(addName, false), addGpu = seconds(addName, true);
         gpu = {{"device", device->description},
                {"basis_fit_cpu_seconds", basisCpu}, {"basis_fit_gpu_seconds", basisGpu},
                {"basis_fit_speedup", basisGpu > 0 ? basisCpu / basisGpu : 0.0},
@@ -467,13 +489,17 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                {"fit_cpu_seconds", fitCpu}, {"fit_gpu_seconds", fitGpu},
                {"fit_speedup", fitGpu > 0 ? fitCpu / fitGpu : 0.0},
                {"full_refit_cpu_seconds", refitCpu}, {"full_refit_gpu_seconds", refitGpu},
-               {"full_refit_speedup", refitGpu > 0 ? refitCpu / refitGpu : 0.0}};
+               {"full_refit_speedup", refitGpu > 0 ? refitCpu / refitGpu : 0.0},
+               {"add_photo_refit_cpu_seconds", addCpu}, {"add_photo_refit_gpu_seconds", addGpu},
+               {"add_photo_refit_speedup", addGpu > 0 ? addCpu / addGpu : 0.0}};
         if (!a.json)
             std::cout << std::fixed << std::setprecision(2) << "on " << device->description << ":\n"
                       << "  fit from moments: CPU " << fitCpu * 1e3 << " ms, GPU " << fitGpu * 1e3 << " ms, GPU "
                       << fitCpu / fitGpu << "× the CPU's speed\n"
                       << "  full refit (moments + fit): CPU " << refitCpu * 1e3 << " ms, GPU " << refitGpu * 1e3
                       << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n"
+                      << "  add a photo and refit: CPU " << addCpu * 1e3 << " ms, GPU " << addGpu * 1e3 << " ms, GPU "
+                      << addCpu / addGpu << "× the CPU's speed\n"
                       << "  project a photo: CPU " << projectCpu * 1e3 << " ms, GPU " << projectGpu * 1e3 << " ms, GPU "
                       << projectCpu / projectGpu << "× the CPU's speed\n"
                       << "  relight a frame: CPU " << renderCpu * 1e3 << " ms, GPU " << renderGpu * 1e3 << " ms, GPU "
@@ -484,7 +510,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << " ms, GPU " << suggestCpu / suggestGpu << "× the CPU's speed\n";
     } else if (!a.json) {
         std::cout << "no GPU in this run (" << (device ? device->notice : device.error().message)
-                  << "); `relume bench --only speed --device gpu` measures one\n";
+                  << "); `relume bench --only gpu` measures the GPU engine's figures\n";
     }
     return {{"runs", reporter.records}, {"memory", memory}, {"threads", threads}, {"gpu", gpu}};
 }
@@ -575,8 +601,45 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
     return out;
 }
 
+// The device for a bench part that measures the GPU engine; refused without a GPU.
+Expected<pipeline::ComputeDevice> openGpuFor(const std::string& part, const GlobalOptions& g) {
+    auto device = openDevice(g);
+    if (!device) return std::unexpected(device.error());
+    if (!device->context)
+        return fail("bench --only " + part + " measures the GPU engine and needs a GPU (" +
+                    (device->notice.empty() ? std::string("none was asked for") : device->notice) +
+                    "); run it with --device gpu");
+    return device;
+}
+
+Status runScale(const BenchArgs& a, const GlobalOptions& g, json& result) {
+    auto device = openGpuFor("scale", g);
+    if (!device) return std::unexpected(device.error());
+    if (!a.json) std::cout << "== the GPU engine out of core (full refit by vertex chunks) ==\n";
+    ScaleBenchArgs args{a.quick, a.json, g.gpuMemoryBudgetMiB << 20};
+    auto scale = runScaleBench(args, *device->context, makeJob(g));
+    if (!scale) return std::unexpected(scale.error());
+    result["scale"] = *scale;
+    return {};
+}
+
+// `--only gpu`: the GPU engine's figures in one run, the speed workload on both devices, then the
+// out-of-core refit; on the GPU unless --device says otherwise, and refused without one.
+Status runGpuFigures(const BenchArgs& a, GlobalOptions g, json& result) {
+    if (g.device == "auto") g.device = "gpu";
+    if (auto device = openGpuFor("gpu", g); !device) return std::unexpected(device.error());
+    if (!a.json) std::cout << "== speed ==\n";
+    result["speed"] = runSpeed(a, g);
+    return runScale(a, g, result);
+}
+
 Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     json result = {{"quick", a.quick}};
+    if (a.only == "gpu") {
+        if (auto st = runGpuFigures(a, g, result); !st) return st;
+        if (a.json) printJson(result);
+        return {};
+    }
     if (a.only.empty() || a.only == "accuracy") {
         if (!a.json) std::cout << "== accuracy (control photos held out of the fit) ==\n";
         auto acc = runAccuracy(a, g);
@@ -610,19 +673,8 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!r) return std::unexpected(r.error());
         result[a.only] = *r;
     }
-    if (a.only == "scale") {  // the GPU out of core: minutes and many GB, only when asked for
-        if (!a.json) std::cout << "== the GPU engine out of core (full refit by vertex chunks) ==\n";
-        auto device = openDevice(g);
-        if (!device) return std::unexpected(device.error());
-        if (!device->context)
-            return fail("bench --only scale measures the GPU engine and needs a GPU (" +
-                        (device->notice.empty() ? std::string("none was asked for") : device->notice) +
-                        "); run it with --device gpu");
-        ScaleBenchArgs args{a.quick, a.json, g.gpuMemoryBudgetMiB << 20};
-        auto scale = runScaleBench(args, *device->context, makeJob(g));
-        if (!scale) return std::unexpected(scale.error());
-        result["scale"] = *scale;
-    }
+    if (a.only == "scale")  // the GPU out of core: minutes and many GB, only when asked for
+        if (auto st = runScale(a, g, result); !st) return st;
     if (a.only == "rti") {  // minutes of work: only when asked for
         if (!a.json) std::cout << "== reflectance models on the real RTI sets (RTI protocol) ==\n";
         RtiBenchArgs args{a.quick, a.json, a.items, work, sharedDataFolder()};
@@ -644,8 +696,9 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                                         "experiment: minutes; CSV and PNG into --work, else the current folder),\n"
                                         "propagation (fits without and with sample propagation: minutes), or rti\n"
                                         "(every model on the real RTI sets, RTI protocol: minutes), or scale (the GPU\n"
-                                        "engine out of core: 10M vertices × 200 photos on the GPU and the CPU, ~16 GB)")
-        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti", "scale"}));
+                                        "engine out of core: 10M vertices × 200 photos on the GPU and the CPU, ~16 GB),\n"
+                                        "or gpu (the GPU engine's figures in one run: speed, then scale, on the GPU)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti", "scale", "gpu"}));
     c->add_option("--items", args->items, "rti: RealRTI sets to run (default all eight; item3 with --quick)")
         ->delimiter(',');
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")

@@ -1,5 +1,8 @@
 #include <epoxy/gl.h>
 
+#include <cstdlib>
+
+#include "base/log.h"
 #include "gpu/context.h"
 
 namespace relume::gpu {
@@ -14,6 +17,16 @@ std::string text(GLenum name) {
     return s ? s : "";
 }
 
+void GLAPIENTRY debugMessage(GLenum source, GLenum type, GLuint, GLenum severity, GLsizei, const GLchar* message,
+                             const void*) {
+    static const bool verbose = std::getenv("RELUME_GL_DEBUG") != nullptr;
+    // Compiler messages come back with the error of the compile that caused them.
+    const bool important = source != GL_DEBUG_SOURCE_SHADER_COMPILER &&
+                           (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH);
+    if (important) log::warning(std::string("GL: ") + message);
+    else if (verbose) log::info(std::string("GL: ") + message);
+}
+
 }  // namespace
 
 std::string DeviceInfo::describe() const {
@@ -25,6 +38,12 @@ std::string DeviceInfo::describe() const {
 
 std::size_t DeviceInfo::defaultMemoryBudget() const {
     return memoryBytes > 0 ? static_cast<std::size_t>(memoryBytes / 4) : std::size_t{512} << 20;
+}
+
+void Context::routeDebugOutput() {
+    glEnable(GL_DEBUG_OUTPUT);
+    glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    glDebugMessageCallback(debugMessage, nullptr);
 }
 
 void Context::readInfo(std::string platform) {

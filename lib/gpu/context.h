@@ -1,6 +1,6 @@
 #pragma once
 // A current OpenGL 4.3+ core context, whoever made it: the headless EGL context (CLI, tests,
-// benchmarks) or the studio's Qt context later. GPU work takes a Context& and runs on the thread
+// benchmarks) or the studio's Qt context (app/studio/qt_gl_context.h). GPU work takes a Context& and runs on the thread
 // where it is current. Headers of this module carry no GL types, so that the modules using it stay
 // free of GL headers; only their gpu_*.cpp files include epoxy.
 #include <array>
@@ -41,6 +41,9 @@ protected:
     Context() = default;
     // Reads the driver's strings and limits; the context must be current.
     void readInfo(std::string platform);
+    // GL debug messages to the log: errors and high severity as warnings, the rest with
+    // RELUME_GL_DEBUG=1; the context must be current.
+    void routeDebugOutput();
     DeviceInfo m_info;
 };
 

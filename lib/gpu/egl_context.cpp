@@ -4,33 +4,19 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
-#include <cstdlib>
 #include <vector>
 
-#include "base/log.h"
 #include "gpu/context.h"
 
 namespace relume::gpu {
 namespace {
-
-void GLAPIENTRY debugMessage(GLenum source, GLenum type, GLuint, GLenum severity, GLsizei, const GLchar* message,
-                             const void*) {
-    static const bool verbose = std::getenv("RELUME_GL_DEBUG") != nullptr;
-    // Compiler messages come back with the error of the compile that caused them.
-    const bool important = source != GL_DEBUG_SOURCE_SHADER_COMPILER &&
-                           (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH);
-    if (important) log::warning(std::string("GL: ") + message);
-    else if (verbose) log::info(std::string("GL: ") + message);
-}
 
 class EglContext final : public Context {
 public:
     EglContext(EGLDisplay display, EGLContext context, std::string platform) : m_display(display), m_context(context) {
         eglMakeCurrent(m_display, EGL_NO_SURFACE, EGL_NO_SURFACE, m_context);
         readInfo(std::move(platform));
-        glEnable(GL_DEBUG_OUTPUT);
-        glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
-        glDebugMessageCallback(debugMessage, nullptr);
+        routeDebugOutput();
     }
     ~EglContext() override {
         eglMakeCurrent(m_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

@@ -468,17 +468,46 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     auto s = samplesFor(*p, job, &fromCache);
     if (!s) return std::unexpected(s.error());
     withdrawBorrowed(job.threads());  // before the store changes: the loans point into its photos
-    if (usesMoments()) {
-        if (const auto* old = m_store.find(photoId)) m_moments.subtract(m_mesh, *old, job.threads());
-        m_moments.add(m_mesh, *s, job.threads());
-    } else {
-        if (const auto* old = m_store.find(photoId)) m_equations.subtract(m_mesh, *old, job.threads());
-        m_equations.add(m_mesh, *s, job.threads());
-    }
+    replacePhotoSums(m_store.find(photoId), *s, job);
     m_store.add(std::move(*s));
+    if (!m_momentsValid)  // the GPU failed to add them
+        if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     m_propagationReport = {};
     if (m_project.settings.propagation.enabled) lendSamples(job);
     return fitMoments({}, job);
+}
+
+void Session::replacePhotoSums(const samples::PhotoSamples* old, const samples::PhotoSamples& fresh, const Job& job) {
+    const int threads = job.threads();
+    const bool moments = usesMoments();
+    if (moments ? !m_gpuMoments : !m_gpuEquations) {
+        if (moments) {
+            if (old) m_moments.subtract(m_mesh, *old, threads);
+            m_moments.add(m_mesh, fresh, threads);
+        } else {
+            if (old) m_equations.subtract(m_mesh, *old, threads);
+            m_equations.add(m_mesh, fresh, threads);
+        }
+        return;
+    }
+    samples::GpuMomentsOptions o;
+    o.memoryBudget = m_gpuOptions.memoryBudget;
+    const auto addOnGpu = [&](const samples::PhotoSamples& photo, double sign) {
+        return moments ? m_gpuMoments->add(m_mesh, photo, sign, m_moments, o, job)
+                       : m_gpuEquations->add(m_mesh, photo, sign, m_equations, o, job);
+    };
+    // Invalid while the chunks go through: a failure or a cancellation half way leaves sums that
+    // only a rebuild can mend.
+    m_momentsValid = false;
+    Status st;
+    if (old) st = addOnGpu(*old, -1.0);
+    if (st) st = addOnGpu(fresh, +1.0);
+    if (!st) {
+        log::warning("the GPU could not add photo " + std::to_string(fresh.photoId()) + "'s samples (" +
+                     st.error().message + "); the sums are rebuilt");
+        return;
+    }
+    m_momentsValid = true;
 }
 
 render::RenderResult Session::renderRelit(const fit::FitResult& fit, const model::Camera& camera,

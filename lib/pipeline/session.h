@@ -314,6 +314,9 @@ private:
     fit::GpuFitOptions m_gpuOptions;
     // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
     Status refreshMoments(const Job& job);
+    // One photo's fresh samples into the accumulators, its old ones (when it had some) out first:
+    // on the GPU when the session has one. A GPU failure leaves the accumulators to be rebuilt.
+    void replacePhotoSums(const samples::PhotoSamples* old, const samples::PhotoSamples& fresh, const Job& job);
     // The per-vertex fit of the active accumulators, the moments on the GPU when one is in use.
     Expected<fit::FitResult> fitMoments(const fit::FitOptions& options, const Job& job);
 };

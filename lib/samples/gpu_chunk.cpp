@@ -2,19 +2,19 @@
 
 #include <algorithm>
 
+#include "samples/moments.h"
+
 namespace relume::samples {
 
-void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>& order,
-                        const std::vector<std::uint32_t>& groupOf, std::size_t begin, std::size_t count,
-                        GpuChunkSamples& out) {
-    const auto& photos = store.photos();
+void gatherChunkSamples(const std::vector<const PhotoSamples*>& photos, const std::vector<std::uint32_t>& groupOf,
+                        std::size_t begin, std::size_t count, GpuChunkSamples& out) {
     const std::size_t w0 = begin >> 6, w1 = (begin + count + 63) >> 6;
-    out.photos.resize(order.size());
+    out.photos.resize(photos.size());
     out.bits.clear();
     out.ranks.clear();
     out.rgb.clear();
-    for (std::size_t k = 0; k < order.size(); ++k) {
-        const PhotoSamples& ps = photos[order[k]];
+    for (std::size_t k = 0; k < photos.size(); ++k) {
+        const PhotoSamples& ps = *photos[k];
         const std::uint32_t first = ps.rank()[w0];
         const std::size_t last = w1 < ps.rank().size() ? ps.rank()[w1] : ps.keptCount();
         GpuPhotoEntry& g = out.photos[k];
@@ -22,7 +22,7 @@ void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>
         g.offsets[0] = static_cast<std::uint32_t>(out.bits.size());
         g.offsets[1] = static_cast<std::uint32_t>(out.ranks.size());
         g.offsets[2] = static_cast<std::uint32_t>(out.rgb.size());
-        g.offsets[3] = groupOf[order[k]];
+        g.offsets[3] = groupOf[k];
         out.bits.insert(out.bits.end(), ps.bits().begin() + static_cast<std::ptrdiff_t>(w0),
                         ps.bits().begin() + static_cast<std::ptrdiff_t>(std::min(w1, ps.bits().size())));
         for (std::size_t w = w0; w < w1; ++w) out.ranks.push_back((w < ps.rank().size() ? ps.rank()[w] : first) - first);
@@ -30,6 +30,22 @@ void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>
         out.rgb.insert(out.rgb.end(), samples + 3 * first, samples + 3 * last);
     }
     if (out.rgb.size() % 2) out.rgb.push_back(0);
+}
+
+GpuAccumulationInput accumulationInput(const SampleStore& store) {
+    GpuAccumulationInput in;
+    std::vector<std::uint32_t> groupOfPhoto;  // per photo of the store
+    for (const auto& c : cameraCenterGroups(store, groupOfPhoto)) in.centers.insert(in.centers.end(), {c.x(), c.y(), c.z(), 0.0f});
+    for (std::size_t p : accumulationOrder(store)) {
+        in.photos.push_back(&store.photos()[p]);
+        in.groupOf.push_back(groupOfPhoto[p]);
+    }
+    return in;
+}
+
+GpuAccumulationInput accumulationInput(const PhotoSamples& photo) {
+    const Eigen::Vector3f c = photo.cameraCenter();
+    return {{&photo}, {0}, {c.x(), c.y(), c.z(), 0.0f}};
 }
 
 std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,

@@ -23,11 +23,20 @@ struct GpuChunkSamples {
     std::vector<std::uint16_t> rgb;  // padded to an even count (two values a uint)
 };
 
-// The samples of vertices [begin, begin + count) of the photos `order` (groupOf: each photo's
+// The samples of vertices [begin, begin + count) of `photos`, in that order (groupOf: each one's
 // camera-centre group, samples::cameraCenterGroups).
-void gatherChunkSamples(const SampleStore& store, const std::vector<std::size_t>& order,
-                        const std::vector<std::uint32_t>& groupOf, std::size_t begin, std::size_t count,
-                        GpuChunkSamples& out);
+void gatherChunkSamples(const std::vector<const PhotoSamples*>& photos, const std::vector<std::uint32_t>& groupOf,
+                        std::size_t begin, std::size_t count, GpuChunkSamples& out);
+
+// What a GPU accumulator sums: every photo of a store in accumulationOrder with its centre
+// group (a rebuild), or one photo alone (adding or taking out one photo).
+struct GpuAccumulationInput {
+    std::vector<const PhotoSamples*> photos;
+    std::vector<std::uint32_t> groupOf;  // per entry of photos
+    std::vector<float> centers;          // vec4 per camera-centre group
+};
+GpuAccumulationInput accumulationInput(const SampleStore& store);
+GpuAccumulationInput accumulationInput(const PhotoSamples& photo);
 
 // Vertices a chunk holds within `budget` bytes at `bytesPerVertex`, and within the driver's
 // largest storage block for buffers of `largestPerVertex` bytes a vertex: a multiple of 64, at

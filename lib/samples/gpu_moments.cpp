@@ -11,7 +11,7 @@ namespace {
 // Bytes a chunk needs per vertex: mesh, moments and counts, and every photo's bit index, rank and
 // (at most) one sample.
 std::size_t bytesPerVertex(std::size_t photos) {
-    return 6 * sizeof(float) + sizeof(VertexMoments) + sizeof(std::uint32_t) + photos * (6 + 1) ;
+    return 6 * sizeof(float) + sizeof(VertexMoments) + sizeof(std::uint32_t) + photos * (6 + 1);
 }
 
 }  // namespace
@@ -25,36 +25,46 @@ Expected<GpuMoments> GpuMoments::create(gpu::Context& context) {
 
 Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh, const SampleStore& store,
                          Moments& out, const GpuMomentsOptions& options, const Job& job) {
+    out.resize(model, mesh.vertexCount());
+    return accumulate(mesh, accumulationInput(store), false, 1.0, out, options, job);
+}
+
+Status GpuMoments::add(const model::Mesh& mesh, const PhotoSamples& photo, double sign, Moments& moments,
+                       const GpuMomentsOptions& options, const Job& job) {
+    if (moments.vertexCount() != mesh.vertexCount() || photo.vertexCount() != mesh.vertexCount())
+        return fail("internal: the moments, the photo's samples and the mesh differ in their vertex count");
+    if (sign != 1.0 && sign != -1.0) return fail("internal: a photo is added with sign +1 or taken out with -1");
+    return accumulate(mesh, accumulationInput(photo), true, sign, moments, options, job);
+}
+
+Status GpuMoments::accumulate(const model::Mesh& mesh, const GpuAccumulationInput& input, bool addTo, double sign,
+                              Moments& out, const GpuMomentsOptions& options, const Job& job) {
     if (auto st = m_context->makeCurrent(); !st) return st;
     const std::size_t n = mesh.vertexCount();
-    out.resize(model, n);
+    m_lastChunks = 0;
     if (n == 0) return {};
-    const auto& photos = store.photos();
-    const auto order = accumulationOrder(store);
-    std::vector<std::uint32_t> groupOf;
-    const auto centerList = cameraCenterGroups(store, groupOf);
-    std::vector<float> centers;
-    for (const auto& c : centerList) centers.insert(centers.end(), {c.x(), c.y(), c.z(), 0.0f});
-
+    const std::size_t photoCount = input.photos.size();
     const auto& info = m_context->info();
     const std::size_t budget = options.memoryBudget ? options.memoryBudget : info.defaultMemoryBudget();
     // The largest buffers: the samples and the moments.
-    std::size_t chunk = gpuChunkVertices(n, budget, bytesPerVertex(photos.size()), info.maxStorageBlockBytes,
-                                         std::max<std::size_t>(6 * photos.size(), sizeof(VertexMoments)));
+    std::size_t chunk = gpuChunkVertices(n, budget, bytesPerVertex(photoCount), info.maxStorageBlockBytes,
+                                         std::max<std::size_t>(6 * photoCount, sizeof(VertexMoments)));
     m_lastChunk = chunk;
-    m_lastChunks = 0;
 
-    auto centerBuffer = gpu::uploadBuffer(centers.data(), centers.size() * sizeof(float));
+    auto centerBuffer = gpu::uploadBuffer(input.centers.data(), input.centers.size() * sizeof(float));
     if (!centerBuffer) return std::unexpected(centerBuffer.error());
-    m_program.set("uPhotoCount", static_cast<std::uint32_t>(order.size()));
-    m_program.set("uCosine", model == model::ReflectanceModel::CosCubic ? 1 : 0);
+    m_program.set("uPhotoCount", static_cast<std::uint32_t>(photoCount));
+    m_program.set("uCosine", out.model() == model::ReflectanceModel::CosCubic ? 1 : 0);
+    m_program.set("uAdd", addTo ? 1 : 0);
+    m_program.set("uSign", sign);
 
     GpuChunkSamples chunkSamples;
+    const char* stage = addTo ? "adding a photo's moments on the GPU" : "accumulating moments on the GPU";
     for (std::size_t begin = 0; begin < n;) {
         job.checkCancelled();
-        job.report(static_cast<double>(begin) / n, "accumulating moments on the GPU");
+        job.report(static_cast<double>(begin) / n, stage);
         const std::size_t count = std::min(chunk, n - begin);
-        gatherChunkSamples(store, order, groupOf, begin, count, chunkSamples);
+        gatherChunkSamples(input.photos, input.groupOf, begin, count, chunkSamples);
         const auto& [photoTable, bits, ranks, rgb] = chunkSamples;
         auto positions = gpu::uploadBuffer(mesh.positions.data() + begin, count * sizeof(model::Vec3f));
         auto normals = gpu::uploadBuffer(mesh.normals.data() + begin, count * sizeof(model::Vec3f));
@@ -62,8 +72,11 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
         auto bitBuffer = gpu::uploadBuffer(bits.data(), bits.size() * sizeof(std::uint64_t));
         auto rankBuffer = gpu::uploadBuffer(ranks.data(), ranks.size() * sizeof(std::uint32_t));
         auto rgbBuffer = gpu::uploadBuffer(rgb.data(), rgb.size() * sizeof(std::uint16_t));
-        auto moments = gpu::Buffer::create(count * sizeof(VertexMoments));
-        auto counts = gpu::Buffer::create(count * sizeof(std::uint32_t));
+        // Adding: the chunk's sums so far go up to be added to in place.
+        auto moments = addTo ? gpu::uploadBuffer(out.data() + begin, count * sizeof(VertexMoments))
+                             : gpu::Buffer::create(count * sizeof(VertexMoments));
+        auto counts = addTo ? gpu::uploadBuffer(out.countData() + begin, count * sizeof(std::uint32_t))
+                            : gpu::Buffer::create(count * sizeof(std::uint32_t));
         bool allocated = true;
         std::string why;
         for (auto* b : {&positions, &normals, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &moments, &counts})
@@ -93,7 +106,7 @@ Status GpuMoments::build(model::ReflectanceModel model, const model::Mesh& mesh,
         ++m_lastChunks;
         begin += count;
     }
-    job.report(1.0, "accumulating moments on the GPU");
+    job.report(1.0, stage);
     return {};
 }
 

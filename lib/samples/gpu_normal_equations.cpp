@@ -23,16 +23,30 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
         return fail("internal: the polynomial models in linear RGB accumulate moments (GpuMoments)");
     if (info.learnedBasis && !(learned && learned->valid() && learned->terms == info.terms))
         learned = NormalEquations::basisFor(model, domain, mesh, store, job.threads());
+    out.prepare(model, domain, mesh.vertexCount(), learned, store);
+    return accumulate(mesh, accumulationInput(store), false, 1.0, out, options, job);
+}
+
+Status GpuNormalEquations::add(const model::Mesh& mesh, const PhotoSamples& photo, double sign,
+                               NormalEquations& equations, const GpuMomentsOptions& options, const Job& job) {
+    if (equations.vertexCount() != mesh.vertexCount() || photo.vertexCount() != mesh.vertexCount())
+        return fail("internal: the normal equations, the photo's samples and the mesh differ in their vertex count");
+    if (sign != 1.0 && sign != -1.0) return fail("internal: a photo is added with sign +1 or taken out with -1");
+    return accumulate(mesh, accumulationInput(photo), true, sign, equations, options, job);
+}
+
+Status GpuNormalEquations::accumulate(const model::Mesh& mesh, const GpuAccumulationInput& input, bool addTo,
+                                      double sign, NormalEquations& out, const GpuMomentsOptions& options,
+                                      const Job& job) {
     if (auto st = m_context->makeCurrent(); !st) return st;
     const std::size_t n = mesh.vertexCount();
-    out.prepare(model, domain, n, learned, store);
     m_lastChunks = 0;
     if (n == 0) return {};
-    const auto& photos = store.photos();
-    const auto order = accumulationOrder(store);
-    std::vector<std::uint32_t> groupOf;
-    std::vector<float> centers;
-    for (const auto& c : cameraCenterGroups(store, groupOf)) centers.insert(centers.end(), {c.x(), c.y(), c.z(), 0.0f});
+    const model::ReflectanceModel model = out.model();
+    const model::FitDomain domain = out.domain();
+    const model::ModelInfo& info = model::modelInfo(model);
+    const auto& learned = out.learnedBasis();
+    const std::size_t photoCount = input.photos.size();
     // The CPU's sRGB table (sampleInDomain); one float when the domain is linear.
     const std::vector<float> linearOnly{0.0f};
     const std::vector<float>& srgb = domain == model::FitDomain::Srgb ? srgbEncodings() : linearOnly;
@@ -42,16 +56,18 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
     const std::size_t stride = out.stride();
     const std::size_t budget = options.memoryBudget ? options.memoryBudget : gl.defaultMemoryBudget();
     // Per vertex: three vec4 of geometry, the row, the count, and every photo's bit index and sample.
-    const std::size_t perVertex = 12 * sizeof(float) + stride * sizeof(double) + 4 + photos.size() * 7;
+    const std::size_t perVertex = 12 * sizeof(float) + stride * sizeof(double) + 4 + photoCount * 7;
     std::size_t chunk = gpuChunkVertices(n, budget, perVertex, gl.maxStorageBlockBytes,
-                                         std::max<std::size_t>(6 * photos.size(), stride * sizeof(double)));
+                                         std::max<std::size_t>(6 * photoCount, stride * sizeof(double)));
 
-    auto centerBuffer = gpu::uploadBuffer(centers.data(), centers.size() * sizeof(float));
+    auto centerBuffer = gpu::uploadBuffer(input.centers.data(), input.centers.size() * sizeof(float));
     auto srgbBuffer = gpu::uploadBuffer(srgb.data(), srgb.size() * sizeof(float));
     auto basisBuffer = gpu::uploadBuffer(basis.data(), basis.size() * sizeof(float));
     for (auto* b : {&centerBuffer, &srgbBuffer, &basisBuffer})
         if (!*b) return std::unexpected(b->error());
-    m_program.set("uPhotoCount", static_cast<std::uint32_t>(order.size()));
+    m_program.set("uPhotoCount", static_cast<std::uint32_t>(photoCount));
+    m_program.set("uAdd", addTo ? 1 : 0);
+    m_program.set("uSign", sign);
     m_program.set("uModel", static_cast<int>(model));
     m_program.set("uTerms", info.terms);
     m_program.set("uSrgb", domain == model::FitDomain::Srgb ? 1 : 0);
@@ -59,11 +75,13 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
 
     GpuChunkSamples chunkSamples;
     std::vector<float> vertices;
+    const char* stage = addTo ? "adding a photo to the normal equations on the GPU"
+                              : "accumulating the normal equations on the GPU";
     for (std::size_t begin = 0; begin < n;) {
         job.checkCancelled();
-        job.report(static_cast<double>(begin) / n, "accumulating the normal equations on the GPU");
+        job.report(static_cast<double>(begin) / n, stage);
         const std::size_t count = std::min(chunk, n - begin);
-        gatherChunkSamples(store, order, groupOf, begin, count, chunkSamples);
+        gatherChunkSamples(input.photos, input.groupOf, begin, count, chunkSamples);
         vertices.clear();
         for (std::size_t v = begin; v < begin + count; ++v)
             for (const model::Vec3f* p : {&mesh.positions[v], &mesh.normals[v], &mesh.frameNormal(v)})
@@ -74,8 +92,11 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
         auto bitBuffer = gpu::uploadBuffer(c.bits.data(), c.bits.size() * sizeof(std::uint64_t));
         auto rankBuffer = gpu::uploadBuffer(c.ranks.data(), c.ranks.size() * sizeof(std::uint32_t));
         auto rgbBuffer = gpu::uploadBuffer(c.rgb.data(), c.rgb.size() * sizeof(std::uint16_t));
-        auto rows = gpu::Buffer::create(count * stride * sizeof(double));
-        auto counts = gpu::Buffer::create(count * sizeof(std::uint32_t));
+        // Adding: the chunk's rows so far go up to be added to in place.
+        auto rows = addTo ? gpu::uploadBuffer(out.data() + begin * stride, count * stride * sizeof(double))
+                          : gpu::Buffer::create(count * stride * sizeof(double));
+        auto counts = addTo ? gpu::uploadBuffer(out.countData() + begin, count * sizeof(std::uint32_t))
+                            : gpu::Buffer::create(count * sizeof(std::uint32_t));
         bool allocated = true;
         std::string why;
         for (auto* b : {&vertexBuffer, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &rows, &counts})
@@ -106,7 +127,7 @@ Status GpuNormalEquations::build(model::ReflectanceModel model, model::FitDomain
         ++m_lastChunks;
         begin += count;
     }
-    job.report(1.0, "accumulating the normal equations on the GPU");
+    job.report(1.0, stage);
     return {};
 }
 

@@ -4,7 +4,8 @@
 // samples in the same order summed in double precision, the basis evaluated by the renderers'
 // shader functions (shaders/reflectance.glsl). Vertices go through in chunks sized to a memory
 // budget and the driver's storage-block limit, as the moments' (samples/gpu_moments.h). Adding
-// one photo afterwards stays on the CPU (NormalEquations::add: one photo's samples).
+// one photo (NormalEquations::add) runs the same shader on that photo's samples alone, into the
+// rows that go up and come back chunk by chunk.
 #include "base/error.h"
 #include "base/job.h"
 #include "gpu/context.h"
@@ -24,9 +25,18 @@ public:
                  const SampleStore& store, NormalEquations& out, const GpuMomentsOptions& options = {},
                  const Job& job = Job::quiet(), std::shared_ptr<const model::LearnedBasis> learned = nullptr);
 
+    // equations.add(mesh, photo) (sign +1) or equations.subtract(mesh, photo) (−1) up to
+    // rounding, with the equations' own model, domain and learned basis. equations is unspecified
+    // on failure: rebuild them.
+    Status add(const model::Mesh& mesh, const PhotoSamples& photo, double sign, NormalEquations& equations,
+               const GpuMomentsOptions& options = {}, const Job& job = Job::quiet());
+
     std::size_t lastChunks() const { return m_lastChunks; }
 
 private:
+    // Sums `input`'s samples into out's rows: replacing them, or added to them (addTo) with `sign`.
+    Status accumulate(const model::Mesh& mesh, const GpuAccumulationInput& input, bool addTo, double sign,
+                      NormalEquations& out, const GpuMomentsOptions& options, const Job& job);
     GpuNormalEquations(gpu::Context& context, gpu::ComputeProgram program)
         : m_context(&context), m_program(std::move(program)) {}
     gpu::Context* m_context;

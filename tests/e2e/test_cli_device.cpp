@@ -131,10 +131,20 @@ TEST(CliDevice, WithoutAnyGlContextAutoFallsBackAndGpuIsRefused) {
     EXPECT_EQ(test::snapshot(p.project), before);
 }
 
-// The out-of-core bench (`bench --only scale`) in its quick size: with a small memory budget the
-// GPU refit runs in several vertex chunks and still equals the CPU's; without a GPU it is refused.
-TEST(CliDevice, ScaleBenchChunksTheGpuRefitAndAgreesWithTheCpu) {
-    auto r = relumeJson({"bench", "--only", "scale", "--quick", "--device", "gpu", "--gpu-memory-budget", "64", "--json"});
+// The GPU figures in one command (`bench --only gpu`: the speed workload on both devices, then the
+// out-of-core refit) in their quick sizes: every GPU stage timed beside its CPU twin, and with a
+// small memory budget the GPU refit runs in several vertex chunks and still equals the CPU's;
+// without a GPU both GPU benches are refused.
+TEST(CliDevice, GpuBenchTimesEveryStageAndChunksTheRefitAsTheCpu) {
+    auto r = relumeJson({"bench", "--only", "gpu", "--quick", "--gpu-memory-budget", "64", "--json"});
+    const auto& gpu = r["speed"]["gpu"];
+    ASSERT_TRUE(gpu.is_object()) << r.dump();
+    for (const char* stage : {"fit", "full_refit", "add_photo_refit", "project", "render", "suggest", "basis_fit",
+                              "basis_rebuild"}) {
+        EXPECT_GT(gpu[std::string(stage) + "_cpu_seconds"].get<double>(), 0.0) << stage;
+        EXPECT_GT(gpu[std::string(stage) + "_gpu_seconds"].get<double>(), 0.0) << stage;
+        EXPECT_GT(gpu[std::string(stage) + "_speedup"].get<double>(), 0.0) << stage;
+    }
     const auto& s = r["scale"];
     ASSERT_TRUE(s.is_object()) << r.dump();
     EXPECT_EQ(s["vertices"], 1000000);
@@ -145,9 +155,12 @@ TEST(CliDevice, ScaleBenchChunksTheGpuRefitAndAgreesWithTheCpu) {
     EXPECT_EQ(s["state_differs"], 0);
     EXPECT_LE(s["max_relative_coefficient_difference"].get<double>(), 1e-4);
     EXPECT_GT(s["compared_vertices"].get<int>(), 1000);
-    const auto refused = runRelume({"bench", "--only", "scale", "--quick", "--device", "cpu"});
-    EXPECT_EQ(refused.exitCode, 1);
-    EXPECT_NE(refused.err.find("needs a GPU"), std::string::npos) << refused.err;
+    for (const char* part : {"scale", "gpu"}) {
+        const auto refused = runRelume({"bench", "--only", part, "--quick", "--device", "cpu"});
+        EXPECT_EQ(refused.exitCode, 1) << part;
+        EXPECT_NE(refused.err.find("needs a GPU"), std::string::npos) << refused.err;
+        EXPECT_TRUE(refused.out.empty()) << part << ": refused before any work";
+    }
 }
 
 // The alignment's renders rasterise on the GPU with --device gpu and give the CPU's refinement.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "synth/shapes.h"
@@ -35,6 +37,18 @@ SampleScene makeSampleScene(int photos, unsigned seed, int centres) {
         s.store.add(std::move(ps));
     }
     return s;
+}
+
+std::pair<double, std::size_t> momentDifference(const samples::Moments& a, const samples::Moments& b) {
+    double worst = 0;
+    std::size_t counts = 0;
+    for (std::size_t v = 0; v < a.vertexCount(); ++v) {
+        counts += a.sampleCount(v) != b.sampleCount(v);
+        const double scale = std::max(1e-12, std::abs(a[v].s[0]));
+        for (int k = 0; k < 7; ++k) worst = std::max(worst, std::abs(a[v].s[k] - b[v].s[k]) / scale);
+        for (int k = 0; k < 12; ++k) worst = std::max(worst, std::abs(a[v].t[k] - b[v].t[k]) / scale);
+    }
+    return {worst, counts};
 }
 
 void expectSameFit(const fit::FitResult& cpu, const fit::FitResult& gpu) {

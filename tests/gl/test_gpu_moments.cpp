@@ -13,14 +13,7 @@ namespace {
 
 void expectSameMoments(const samples::Moments& cpu, const samples::Moments& gpu) {
     ASSERT_EQ(cpu.vertexCount(), gpu.vertexCount());
-    double worst = 0;
-    std::size_t countMismatch = 0;
-    for (std::size_t v = 0; v < cpu.vertexCount(); ++v) {
-        countMismatch += cpu.sampleCount(v) != gpu.sampleCount(v);
-        const double scale = std::max(1e-12, std::abs(cpu[v].s[0]));
-        for (int k = 0; k < 7; ++k) worst = std::max(worst, std::abs(cpu[v].s[k] - gpu[v].s[k]) / scale);
-        for (int k = 0; k < 12; ++k) worst = std::max(worst, std::abs(cpu[v].t[k] - gpu[v].t[k]) / scale);
-    }
+    const auto [worst, countMismatch] = test::momentDifference(cpu, gpu);
     EXPECT_EQ(countMismatch, 0u);
     EXPECT_LE(worst, 1e-9) << "largest moment difference, relative to the vertex's Σ w²";
 }

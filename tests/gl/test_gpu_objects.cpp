@@ -2,6 +2,7 @@
 // compile errors with the driver's log, and dispatches beyond the per-axis group limit.
 #include <gtest/gtest.h>
 
+#include "gl/gl_error_probe.h"
 #include "gl/gl_test_context.h"
 #include "gpu/gl_objects.h"
 #include "gpu/shaders.h"
@@ -41,6 +42,13 @@ TEST(GpuContext, HeadlessContextHasComputeShaders) {
     EXPECT_GE(info.maxWorkGroupInvocations, 1024);
     EXPECT_GE(info.maxStorageBlockBytes, std::int64_t{128} << 20);
     EXPECT_NE(info.describe().find(info.renderer), std::string::npos);
+}
+
+TEST(GpuContext, GlErrorsReachTheLog) {
+    RELUME_REQUIRE_GL(ctx);
+    const auto lines = test::logLinesOfAGlError();
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_EQ(lines[0].rfind("GL: ", 0), 0u) << lines[0];
 }
 
 TEST(GpuShaders, CompileErrorsCarryTheDriverLog) {

@@ -1,0 +1,61 @@
+#include "qt_gl_context.h"
+
+#include <QGuiApplication>
+#include <QOffscreenSurface>
+#include <QOpenGLContext>
+#include <QSurfaceFormat>
+
+namespace relume::studio {
+namespace {
+
+QSurfaceFormat computeFormat() {
+    QSurfaceFormat f;
+    f.setRenderableType(QSurfaceFormat::OpenGL);
+    f.setVersion(4, 3);
+    f.setProfile(QSurfaceFormat::CoreProfile);
+    f.setOption(QSurfaceFormat::DebugContext);
+    return f;
+}
+
+class QtContext final : public gpu::Context {
+public:
+    QtContext(std::unique_ptr<QOpenGLContext> context, std::unique_ptr<QOffscreenSurface> surface)
+        : m_context(std::move(context)), m_surface(std::move(surface)) {
+        m_context->makeCurrent(m_surface.get());
+        readInfo("qt");
+        routeDebugOutput();
+    }
+    Status makeCurrent() override {
+        if (!m_context->makeCurrent(m_surface.get())) return fail("the Qt GL context cannot be made current");
+        return {};
+    }
+
+private:
+    std::unique_ptr<QOpenGLContext> m_context;
+    std::unique_ptr<QOffscreenSurface> m_surface;
+};
+
+}  // namespace
+
+Expected<std::unique_ptr<gpu::Context>> createQtContext(QOpenGLContext* shareWith) {
+    if (!QGuiApplication::instance()) return fail("internal: the Qt GL context needs a QGuiApplication first");
+    const QSurfaceFormat format = computeFormat();
+    auto context = std::make_unique<QOpenGLContext>();
+    context->setFormat(format);
+    if (shareWith) context->setShareContext(shareWith);
+    if (!context->create())
+        return fail("Qt gives no OpenGL context on the \"" + QGuiApplication::platformName().toStdString() +
+                    "\" platform; run the studio on an X or Wayland display (headless: under Xvfb)");
+    const QSurfaceFormat got = context->format();
+    if (got.profile() != QSurfaceFormat::CoreProfile || std::make_pair(got.majorVersion(), got.minorVersion()) < std::make_pair(4, 3))
+        return fail("the driver gives OpenGL " + std::to_string(got.majorVersion()) + "." +
+                    std::to_string(got.minorVersion()) + ", not the 4.3 core profile that compute shaders need");
+    auto surface = std::make_unique<QOffscreenSurface>();
+    surface->setFormat(got);
+    surface->create();
+    if (!surface->isValid()) return fail("Qt cannot create an offscreen surface for the GL context");
+    if (!context->makeCurrent(surface.get())) return fail("the Qt GL context cannot be made current");
+    return std::unique_ptr<gpu::Context>(new QtContext(std::move(context), std::move(surface)));
+}
+
+}  // namespace relume::studio
