@@ -3,6 +3,7 @@ project(relume VERSION 0.1.0 LANGUAGES CXX)
 
 option(RELUME_BUILD_TESTS "Build the test suite" ON)
 option(RELUME_BUILD_BENCH "Build the benchmarks behind `relume bench`" ON)
+option(RELUME_BUILD_STUDIO "Build the studio's parts (its Qt GL context; needs Qt 6)" ON)
 option(RELUME_WERROR "Treat warnings in Relume's own code as errors" OFF)
 
 set(CMAKE_CXX_STANDARD 23)
@@ -44,7 +45,9 @@ endfunction()
 
 add_subdirectory(lib)
 add_subdirectory(app/cli)
-add_subdirectory(app/studio)
+if(RELUME_BUILD_STUDIO)
+  add_subdirectory(app/studio)
+endif()
 include(packaging/cpack.cmake)
 
 if(RELUME_BUILD_TESTS)

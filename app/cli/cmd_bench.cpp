@@ -624,12 +624,15 @@ Status runScale(const BenchArgs& a, const GlobalOptions& g, json& result) {
 }
 
 // `--only gpu`: the GPU engine's figures in one run, the speed workload on both devices, then the
-// out-of-core refit; on the GPU unless --device says otherwise, and refused without one.
+// out-of-core refit. `auto` means the GPU here, even a software one (the figures are the GPU's);
+// refused with --device cpu or without a GPU.
 Status runGpuFigures(const BenchArgs& a, GlobalOptions g, json& result) {
     if (g.device == "auto") g.device = "gpu";
     if (auto device = openGpuFor("gpu", g); !device) return std::unexpected(device.error());
     if (!a.json) std::cout << "== speed ==\n";
     result["speed"] = runSpeed(a, g);
+    if (result["speed"]["gpu"].is_null())
+        return fail("bench --only gpu: the GPU stages could not be set up on this device (the warning above says why)");
     return runScale(a, g, result);
 }
 

@@ -4,6 +4,10 @@
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
 #include <QSurfaceFormat>
+#include <QThread>
+
+#include <string>
+#include <utility>
 
 namespace relume::studio {
 namespace {
@@ -20,25 +24,33 @@ QSurfaceFormat computeFormat() {
 class QtContext final : public gpu::Context {
 public:
     QtContext(std::unique_ptr<QOpenGLContext> context, std::unique_ptr<QOffscreenSurface> surface)
-        : m_context(std::move(context)), m_surface(std::move(surface)) {
+        : m_surface(std::move(surface)), m_context(std::move(context)) {
         m_context->makeCurrent(m_surface.get());
         readInfo("qt");
         routeDebugOutput();
     }
     Status makeCurrent() override {
+        // Qt aborts the program when a context is made current away from its thread.
+        if (m_context->thread() != QThread::currentThread())
+            return fail("internal: the Qt GL context is used away from the GUI thread it belongs to");
         if (!m_context->makeCurrent(m_surface.get())) return fail("the Qt GL context cannot be made current");
         return {};
     }
 
 private:
-    std::unique_ptr<QOpenGLContext> m_context;
+    // The context goes first (it releases itself from the surface), then the surface. GL objects
+    // made on it must be gone before either.
     std::unique_ptr<QOffscreenSurface> m_surface;
+    std::unique_ptr<QOpenGLContext> m_context;
 };
 
 }  // namespace
 
 Expected<std::unique_ptr<gpu::Context>> createQtContext(QOpenGLContext* shareWith) {
     if (!QGuiApplication::instance()) return fail("internal: the Qt GL context needs a QGuiApplication first");
+    // QOffscreenSurface::create must run on the GUI thread.
+    if (QThread::currentThread() != QGuiApplication::instance()->thread())
+        return fail("internal: the Qt GL context is created on the GUI thread");
     const QSurfaceFormat format = computeFormat();
     auto context = std::make_unique<QOpenGLContext>();
     context->setFormat(format);

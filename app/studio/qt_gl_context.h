@@ -5,8 +5,9 @@
 // without a round trip through the CPU). It draws into no window: an offscreen surface is enough
 // to make it current, and the work renders into framebuffers and storage buffers.
 //
-// Qt rules: create it on the GUI thread after the QGuiApplication, and use it on the thread where
-// it was made current (gpu::Context::makeCurrent).
+// Qt rules: create it on the GUI thread after the QGuiApplication and use it there (makeCurrent
+// fails on another thread instead of Qt aborting); release every GL object made on it before the
+// context.
 #include <memory>
 
 #include "base/error.h"

@@ -470,8 +470,8 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     withdrawBorrowed(job.threads());  // before the store changes: the loans point into its photos
     replacePhotoSums(m_store.find(photoId), *s, job);
     m_store.add(std::move(*s));
-    if (!m_momentsValid)  // the GPU failed to add them
-        if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
+    if (!m_momentsValid)  // the GPU failed to add them: the CPU rebuilds them
+        if (auto st = refreshMoments(job, true); !st) return std::unexpected(st.error());
     m_propagationReport = {};
     if (m_project.settings.propagation.enabled) lendSamples(job);
     return fitMoments({}, job);
@@ -504,7 +504,7 @@ void Session::replacePhotoSums(const samples::PhotoSamples* old, const samples::
     if (st) st = addOnGpu(fresh, +1.0);
     if (!st) {
         log::warning("the GPU could not add photo " + std::to_string(fresh.photoId()) + "'s samples (" +
-                     st.error().message + "); the sums are rebuilt");
+                     st.error().message + "); the sums are rebuilt on the CPU");
         return;
     }
     m_momentsValid = true;
@@ -611,13 +611,13 @@ bool Session::usesMoments() const {
            m_project.settings.domain == model::FitDomain::Linear;
 }
 
-Status Session::refreshMoments(const Job& job) {
+Status Session::refreshMoments(const Job& job, bool onCpu) {
     const model::Settings& settings = m_project.settings;
     if (!usesMoments()) {
         if (m_momentsValid && m_equations.model() == settings.model && m_equations.domain() == settings.domain &&
             m_equations.vertexCount() == m_mesh.vertexCount() && !m_equations.basisOutgrown(m_store))
             return {};
-        if (m_gpuEquations) {
+        if (m_gpuEquations && !onCpu) {
             samples::GpuMomentsOptions o;
             o.memoryBudget = m_gpuOptions.memoryBudget;
             if (auto st = m_gpuEquations->build(settings.model, settings.domain, m_mesh, m_store, m_equations, o, job); !st)
@@ -633,7 +633,7 @@ Status Session::refreshMoments(const Job& job) {
     if (m_momentsValid && m_moments.model() == settings.model && m_moments.vertexCount() == m_mesh.vertexCount())
         return {};
     m_equations = samples::NormalEquations();
-    if (m_gpuMoments) {
+    if (m_gpuMoments && !onCpu) {
         samples::GpuMomentsOptions o;
         o.memoryBudget = m_gpuOptions.memoryBudget;
         if (auto st = m_gpuMoments->build(m_project.settings.model, m_mesh, m_store, m_moments, o, job); !st) return st;

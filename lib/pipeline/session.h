@@ -312,8 +312,9 @@ private:
     std::optional<suggest::GpuScorer> m_gpuScorer;
     raster::IdRaster m_idRaster;  // the alignment's renders: the GPU after useGpu, else the CPU
     fit::GpuFitOptions m_gpuOptions;
-    // The active accumulators rebuilt from the store if stale, the moments on the GPU when one is in use.
-    Status refreshMoments(const Job& job);
+    // The active accumulators rebuilt from the store if stale, on the GPU when one is in use
+    // unless `onCpu` (after the GPU failed at them).
+    Status refreshMoments(const Job& job, bool onCpu = false);
     // One photo's fresh samples into the accumulators, its old ones (when it had some) out first:
     // on the GPU when the session has one. A GPU failure leaves the accumulators to be rebuilt.
     void replacePhotoSums(const samples::PhotoSamples* old, const samples::PhotoSamples& fresh, const Job& job);

@@ -3,10 +3,13 @@
 // photo-by-photo ingest on the GPU against the same ingest on the CPU.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
-#include <iostream>
+#include <string>
+#include <tuple>
+#include <utility>
 
-#include "base/log.h"
+#include "gl/gl_error_probe.h"
 #include "gl/gl_test_context.h"
 #include "gl/synthetic_samples.h"
 #include "io/camera_json.h"
@@ -34,7 +37,7 @@ TEST(GpuIngest, AddingAndTakingOutAPhotosMomentsEqualTheCpu) {
     auto accumulator = samples::GpuMoments::create(ctx);
     ASSERT_TRUE(accumulator) << accumulator.error().message;
     samples::GpuMomentsOptions small;
-    small.memoryBudget = 64 * 1024;  // about a hundred vertices a chunk
+    small.memoryBudget = 64 * 1024;  // a few hundred vertices a chunk
     for (auto model : {model::ReflectanceModel::CosCubic, model::ReflectanceModel::Cubic})
         for (const auto& options : {samples::GpuMomentsOptions{}, small}) {
             const std::string what = std::string(model::modelName(model)) + (options.memoryBudget ? " in chunks" : "");
@@ -69,11 +72,12 @@ TEST(GpuIngest, AddingAPhotoToTheBasisEquationsEqualsTheCpu) {
     samples::GpuMomentsOptions small;
     small.memoryBudget = 256 * 1024;
     int models = 0;
+    for (const auto domain : {model::FitDomain::Linear, model::FitDomain::Srgb})
     for (const auto m : model::allModels()) {
-        if (model::isPolynomial(m)) continue;  // the moments' path
-        const std::string what(model::modelName(m));
+        if (model::isPolynomial(m) && domain == model::FitDomain::Linear) continue;  // the moments' path
+        const std::string what = std::string(model::modelName(m)) + "/" + std::string(model::domainName(domain));
         samples::NormalEquations before;
-        before.rebuild(m, model::FitDomain::Srgb, scene.mesh, first, 2);
+        before.rebuild(m, domain, scene.mesh, first, 2);
         for (double sign : {+1.0, -1.0}) {
             samples::NormalEquations cpu = before, gpu = before;
             if (sign > 0) cpu.add(scene.mesh, *last, 2);
@@ -97,7 +101,7 @@ TEST(GpuIngest, AddingAPhotoToTheBasisEquationsEqualsTheCpu) {
         }
         ++models;
     }
-    EXPECT_EQ(models, 6);
+    EXPECT_EQ(models, 2 + 2 * 6);  // cubic, cos-cubic in sRGB; six basis models in two domains
 }
 
 // The session's ingest, photo by photo, on the GPU and on the CPU: the same fit after every photo,
@@ -107,8 +111,7 @@ TEST(GpuIngest, TheSessionsIngestOnTheGpuFitsAsOnTheCpu) {
     test::TempDir dir("relume-gpu-ingest");
     const auto files = test::writeSphereAcquisition(dir.path(), 3, 96, 80, 10, 0, false);
     const model::Camera view = *io::readCameraFile(files.camera);
-    int warnings = 0;
-    log::setSink([&](log::Level level, const std::string&) { warnings += level >= log::Level::Warning; });
+    const test::LogCapture log;
     for (const auto m : {model::ReflectanceModel::CosCubic, model::ReflectanceModel::Hsh2}) {
         const std::string what(model::modelName(m));
         std::vector<pipeline::Session> sessions;
@@ -149,10 +152,44 @@ TEST(GpuIngest, TheSessionsIngestOnTheGpuFitsAsOnTheCpu) {
         EXPECT_GT(lastFit.count(fit::VertexState::Fitted), 100u) << what;
         EXPECT_GT(sessions[1].propagationReport().samples, 0u) << what;
     }
-    log::setSink([](log::Level level, const std::string& message) {
-        if (level >= log::Level::Warning) std::cerr << message << "\n";
-    });
-    EXPECT_EQ(warnings, 0) << "no GPU stage fell back to the CPU";
+    EXPECT_TRUE(log.warnings().empty()) << "no GPU stage fell back to the CPU: " << log.warnings().front();
+}
+
+// An ingest cancelled while its photo goes through the GPU in chunks: the sums were half added,
+// so they are rebuilt, and ingesting the photo again fits as the CPU's batch fit of all photos.
+TEST(GpuIngest, ACancelledIngestLeavesTheSumsToBeRebuilt) {
+    RELUME_REQUIRE_GL(ctx);
+    test::TempDir dir("relume-gpu-ingest-cancel");
+    const auto files = test::writeSphereAcquisition(dir.path(), 3, 96, 80, 6, 0, false);
+    const model::Camera view = *io::readCameraFile(files.camera);
+    std::vector<pipeline::Session> sessions;
+    for (const char* name : {"cpu.relume", "gpu.relume"}) {
+        auto s = pipeline::Session::create(dir / name, files.mesh);
+        ASSERT_TRUE(s) << s.error().message;
+        ASSERT_TRUE(s->addView(view, "front"));
+        ASSERT_TRUE(s->addPhotos(0, files.fitPhotos, {std::nullopt, files.lights}, model::PhotoRole::Fit));
+        sessions.push_back(std::move(*s));
+    }
+    fit::GpuFitOptions small;
+    small.memoryBudget = 64 * 1024;  // several chunks for the 642 vertices
+    ASSERT_TRUE(sessions[1].useGpu(ctx, small));
+    const auto& photos = sessions[1].project().photos;
+    for (std::size_t i = 0; i + 1 < photos.size(); ++i) ASSERT_TRUE(sessions[1].ingest(photos[i].id));
+    std::atomic<bool> cancel{false};
+    int chunksAdded = 0;
+    const Job cancelling(
+        [&](double, const std::string& stage) {
+            if (stage == "adding a photo's moments on the GPU" && ++chunksAdded == 2) cancel = true;
+        },
+        &cancel);
+    EXPECT_THROW((void)sessions[1].ingest(photos.back().id, cancelling), Cancelled);
+    EXPECT_GE(chunksAdded, 2) << "the photo went through in chunks";
+    // The same photo again: it starts from sums rebuilt without it, not from the half-added ones.
+    auto gpu = sessions[1].ingest(photos.back().id);
+    auto cpu = sessions[0].fit();
+    ASSERT_TRUE(cpu && gpu);
+    EXPECT_GT(gpu->count(fit::VertexState::Fitted), 100u);
+    test::expectSameFit(*cpu, *gpu);
 }
 
 }  // namespace

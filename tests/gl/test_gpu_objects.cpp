@@ -46,7 +46,7 @@ TEST(GpuContext, HeadlessContextHasComputeShaders) {
 
 TEST(GpuContext, GlErrorsReachTheLog) {
     RELUME_REQUIRE_GL(ctx);
-    const auto lines = test::logLinesOfAGlError();
+    const auto lines = test::warningsOfAGlError();
     ASSERT_EQ(lines.size(), 1u);
     EXPECT_EQ(lines[0].rfind("GL: ", 0), 0u) << lines[0];
 }

@@ -59,7 +59,7 @@ TEST(QtContext, SharesObjectsWithTheViewersContext) {
 
 TEST(QtContext, GlErrorsReachTheLog) {
     ASSERT_TRUE(qtContext().makeCurrent());
-    const auto lines = test::logLinesOfAGlError();
+    const auto lines = test::warningsOfAGlError();
     ASSERT_EQ(lines.size(), 1u);
     EXPECT_EQ(lines[0].rfind("GL: ", 0), 0u) << lines[0];
 }
