@@ -278,6 +278,28 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
             st.counters["bytes_per_vertex"] = static_cast<double>(eq.memoryBytes()) / w->mesh.vertexCount();
         })->Unit(benchmark::kMillisecond)->Iterations(3);
     }
+    // The same for hsh2 on the GPU (GpuNormalEquations::add, then the GPU's basis fit).
+    const std::string basisAddName = "add_photo_refit/hsh2/" + sizes;
+    if (gpuEquations && gpuBasisFitter) {
+        fit::GpuFitOptions gpuOptions;
+        gpuOptions.memoryBudget = g.gpuMemoryBudgetMiB << 20;
+        samples::GpuMomentsOptions equationOptions;
+        equationOptions.memoryBudget = gpuOptions.memoryBudget;
+        benchmark::RegisterBenchmark((basisAddName + "/gpu").c_str(), [&, gpuOptions, equationOptions](benchmark::State& st) {
+            samples::SampleStore first(w->mesh.vertexCount());
+            for (std::size_t i = 0; i < std::min<std::size_t>(20, w->store.photos().size()); ++i)
+                first.add(w->store.photos()[i]);
+            samples::NormalEquations eq;
+            eq.rebuild(model::ReflectanceModel::Hsh2, model::FitDomain::Srgb, w->mesh, first, threads);
+            fit::FitResult r;
+            for (auto _ : st) {
+                if (auto e = gpuEquations->add(w->mesh, w->extraPhoto, +1.0, eq, equationOptions); !e)
+                    st.SkipWithError(e.error().message.c_str());
+                if (auto f = gpuBasisFitter->fit(eq, {}, r, gpuOptions); !f) st.SkipWithError(f.error().message.c_str());
+                benchmark::DoNotOptimize(r.coefficients.data());
+            }
+        })->Unit(benchmark::kMillisecond)->Iterations(3);
+    }
     // Learning the learned model's basis (samples/basis_learning.h) from the first 20 photos:
     // the fixed cost that model adds to a rebuild of its normal equations.
     benchmark::RegisterBenchmark(("learn_basis/" + sizes).c_str(), [&](benchmark::State& st) {
@@ -475,6 +497,7 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
         const double basisCpu = seconds(basisFitName, false), basisGpu = seconds(basisFitName, true);
         const double rebuildCpu = seconds(rebuildName, false), rebuildGpu = seconds(rebuildName, true);
         const double addCpu = seconds(addName, false), addGpu = seconds(addName, true);
+        const double basisAddCpu = seconds(basisAddName, false), basisAddGpu = seconds(basisAddName, true);
         gpu = {{"device", device->description},
                {"basis_fit_cpu_seconds", basisCpu}, {"basis_fit_gpu_seconds", basisGpu},
                {"basis_fit_speedup", basisGpu > 0 ? basisCpu / basisGpu : 0.0},
@@ -491,7 +514,9 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                {"full_refit_cpu_seconds", refitCpu}, {"full_refit_gpu_seconds", refitGpu},
                {"full_refit_speedup", refitGpu > 0 ? refitCpu / refitGpu : 0.0},
                {"add_photo_refit_cpu_seconds", addCpu}, {"add_photo_refit_gpu_seconds", addGpu},
-               {"add_photo_refit_speedup", addGpu > 0 ? addCpu / addGpu : 0.0}};
+               {"add_photo_refit_speedup", addGpu > 0 ? addCpu / addGpu : 0.0},
+               {"basis_add_photo_refit_cpu_seconds", basisAddCpu}, {"basis_add_photo_refit_gpu_seconds", basisAddGpu},
+               {"basis_add_photo_refit_speedup", basisAddGpu > 0 ? basisAddCpu / basisAddGpu : 0.0}};
         if (!a.json)
             std::cout << std::fixed << std::setprecision(2) << "on " << device->description << ":\n"
                       << "  fit from moments: CPU " << fitCpu * 1e3 << " ms, GPU " << fitGpu * 1e3 << " ms, GPU "
@@ -500,6 +525,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                       << " ms, GPU " << refitCpu / refitGpu << "× the CPU's speed\n"
                       << "  add a photo and refit: CPU " << addCpu * 1e3 << " ms, GPU " << addGpu * 1e3 << " ms, GPU "
                       << addCpu / addGpu << "× the CPU's speed\n"
+                      << "  add a photo to hsh2 and refit: CPU " << basisAddCpu * 1e3 << " ms, GPU " << basisAddGpu * 1e3
+                      << " ms, GPU " << basisAddCpu / basisAddGpu << "× the CPU's speed\n"
                       << "  project a photo: CPU " << projectCpu * 1e3 << " ms, GPU " << projectGpu * 1e3 << " ms, GPU "
                       << projectCpu / projectGpu << "× the CPU's speed\n"
                       << "  relight a frame: CPU " << renderCpu * 1e3 << " ms, GPU " << renderGpu * 1e3 << " ms, GPU "

@@ -140,7 +140,7 @@ TEST(CliDevice, GpuBenchTimesEveryStageAndChunksTheRefitAsTheCpu) {
     const auto& gpu = r["speed"]["gpu"];
     ASSERT_TRUE(gpu.is_object()) << r.dump();
     for (const char* stage : {"fit", "full_refit", "add_photo_refit", "project", "render", "suggest", "basis_fit",
-                              "basis_rebuild"}) {
+                              "basis_rebuild", "basis_add_photo_refit"}) {
         EXPECT_GT(gpu[std::string(stage) + "_cpu_seconds"].get<double>(), 0.0) << stage;
         EXPECT_GT(gpu[std::string(stage) + "_gpu_seconds"].get<double>(), 0.0) << stage;
         EXPECT_GT(gpu[std::string(stage) + "_speedup"].get<double>(), 0.0) << stage;
