@@ -48,6 +48,35 @@ GpuAccumulationInput accumulationInput(const PhotoSamples& photo) {
     return {{&photo}, {0}, {c.x(), c.y(), c.z(), 0.0f}};
 }
 
+void GpuChunkBuffers::bind(unsigned first) const {
+    photos.bindStorage(first);
+    bits.bindStorage(first + 1);
+    ranks.bindStorage(first + 2);
+    rgb.bindStorage(first + 3);
+}
+
+Expected<GpuChunkBuffers> uploadChunkSamples(const GpuChunkSamples& samples) {
+    auto photos = gpu::uploadBuffer(samples.photos.data(), samples.photos.size() * sizeof(GpuPhotoEntry));
+    auto bits = gpu::uploadBuffer(samples.bits.data(), samples.bits.size() * sizeof(std::uint64_t));
+    auto ranks = gpu::uploadBuffer(samples.ranks.data(), samples.ranks.size() * sizeof(std::uint32_t));
+    auto rgb = gpu::uploadBuffer(samples.rgb.data(), samples.rgb.size() * sizeof(std::uint16_t));
+    for (auto* b : {&photos, &bits, &ranks, &rgb})
+        if (!*b) return std::unexpected(b->error());
+    return GpuChunkBuffers{std::move(*photos), std::move(*bits), std::move(*ranks), std::move(*rgb)};
+}
+
+Expected<gpu::Buffer> chunkSums(bool addTo, const void* current, std::size_t bytes) {
+    return addTo ? gpu::uploadBuffer(current, bytes) : gpu::Buffer::create(bytes);
+}
+
+Status halveChunk(std::size_t& chunk, const std::string& what, const std::string& why) {
+    if (chunk <= 64)
+        return fail(what + " cannot allocate their buffers even for 64 vertices (" + why +
+                    "); lower --gpu-memory-budget or use --device cpu");
+    chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
+    return {};
+}
+
 std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,
                              std::int64_t maxStorageBlockBytes, std::size_t largestPerVertex) {
     std::size_t chunk = budget / std::max<std::size_t>(bytesPerVertex, 1);

@@ -5,8 +5,11 @@
 // samples, with offsets into the shared arrays. Chunks start at multiples of 64 vertices.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "base/error.h"
+#include "gpu/gl_objects.h"
 #include "samples/sample_store.h"
 
 namespace relume::samples {
@@ -37,6 +40,28 @@ struct GpuAccumulationInput {
 };
 GpuAccumulationInput accumulationInput(const SampleStore& store);
 GpuAccumulationInput accumulationInput(const PhotoSamples& photo);
+
+// A chunk's samples on the GPU: the photo table, bit index, ranks and 16-bit samples, bound at
+// four consecutive bindings from `first` (the shaders' Photos, Bits, Ranks, Rgb).
+struct GpuChunkBuffers {
+    gpu::Buffer photos{gpu::NoCreate}, bits{gpu::NoCreate}, ranks{gpu::NoCreate}, rgb{gpu::NoCreate};
+    void bind(unsigned first) const;
+};
+Expected<GpuChunkBuffers> uploadChunkSamples(const GpuChunkSamples& samples);
+
+// A chunk's sums: the current ones uploaded when a photo is added to them in place (addTo), else
+// `bytes` of fresh storage for a rebuild to write.
+Expected<gpu::Buffer> chunkSums(bool addTo, const void* current, std::size_t bytes);
+
+// The error of an allocation that failed, else null: the first step of a chunk's retry.
+template <class T>
+const Error* errorOf(const Expected<T>& allocation) {
+    return allocation ? nullptr : &allocation.error();
+}
+
+// After the driver refused a chunk's buffers (`why`): the chunk halved, a multiple of 64, for the
+// same vertices again; an error naming `what` when it holds 64 vertices already.
+Status halveChunk(std::size_t& chunk, const std::string& what, const std::string& why);
 
 // Vertices a chunk holds within `budget` bytes at `bytesPerVertex`, and within the driver's
 // largest storage block for buffers of `largestPerVertex` bytes a vertex: a multiple of 64, at

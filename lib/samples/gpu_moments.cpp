@@ -65,37 +65,23 @@ Status GpuMoments::accumulate(const model::Mesh& mesh, const GpuAccumulationInpu
         job.report(static_cast<double>(begin) / n, stage);
         const std::size_t count = std::min(chunk, n - begin);
         gatherChunkSamples(input.photos, input.groupOf, begin, count, chunkSamples);
-        const auto& [photoTable, bits, ranks, rgb] = chunkSamples;
         auto positions = gpu::uploadBuffer(mesh.positions.data() + begin, count * sizeof(model::Vec3f));
         auto normals = gpu::uploadBuffer(mesh.normals.data() + begin, count * sizeof(model::Vec3f));
-        auto table = gpu::uploadBuffer(photoTable.data(), photoTable.size() * sizeof(GpuPhotoEntry));
-        auto bitBuffer = gpu::uploadBuffer(bits.data(), bits.size() * sizeof(std::uint64_t));
-        auto rankBuffer = gpu::uploadBuffer(ranks.data(), ranks.size() * sizeof(std::uint32_t));
-        auto rgbBuffer = gpu::uploadBuffer(rgb.data(), rgb.size() * sizeof(std::uint16_t));
-        // Adding: the chunk's sums so far go up to be added to in place.
-        auto moments = addTo ? gpu::uploadBuffer(out.data() + begin, count * sizeof(VertexMoments))
-                             : gpu::Buffer::create(count * sizeof(VertexMoments));
-        auto counts = addTo ? gpu::uploadBuffer(out.countData() + begin, count * sizeof(std::uint32_t))
-                            : gpu::Buffer::create(count * sizeof(std::uint32_t));
-        bool allocated = true;
-        std::string why;
-        for (auto* b : {&positions, &normals, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &moments, &counts})
-            if (!*b) allocated = false, why = b->error().message;
-        if (!allocated) {
+        auto samples = uploadChunkSamples(chunkSamples);
+        auto moments = chunkSums(addTo, out.data() + begin, count * sizeof(VertexMoments));
+        auto counts = chunkSums(addTo, out.countData() + begin, count * sizeof(std::uint32_t));
+        const Error* refused = nullptr;
+        for (const Error* e : {errorOf(positions), errorOf(normals), errorOf(samples), errorOf(moments), errorOf(counts)})
+            if (e) refused = e;
+        if (refused) {
             // The driver ran out of memory: the same vertices again in chunks half as large.
-            if (chunk <= 64)
-                return fail("the GPU moments cannot allocate their buffers even for 64 vertices (" + why +
-                            "); lower --gpu-memory-budget or use --device cpu");
-            chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
+            if (auto st = halveChunk(chunk, "the GPU moments", refused->message); !st) return st;
             m_lastChunk = chunk;
             continue;
         }
         positions->bindStorage(0);
         normals->bindStorage(1);
-        table->bindStorage(2);
-        bitBuffer->bindStorage(3);
-        rankBuffer->bindStorage(4);
-        rgbBuffer->bindStorage(5);
+        samples->bind(2);
         centerBuffer->bindStorage(6);
         moments->bindStorage(7);
         counts->bindStorage(8);

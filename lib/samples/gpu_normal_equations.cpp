@@ -86,34 +86,20 @@ Status GpuNormalEquations::accumulate(const model::Mesh& mesh, const GpuAccumula
         for (std::size_t v = begin; v < begin + count; ++v)
             for (const model::Vec3f* p : {&mesh.positions[v], &mesh.normals[v], &mesh.frameNormal(v)})
                 vertices.insert(vertices.end(), {p->x(), p->y(), p->z(), 0.0f});
-        const auto& c = chunkSamples;
         auto vertexBuffer = gpu::uploadBuffer(vertices.data(), vertices.size() * sizeof(float));
-        auto table = gpu::uploadBuffer(c.photos.data(), c.photos.size() * sizeof(GpuPhotoEntry));
-        auto bitBuffer = gpu::uploadBuffer(c.bits.data(), c.bits.size() * sizeof(std::uint64_t));
-        auto rankBuffer = gpu::uploadBuffer(c.ranks.data(), c.ranks.size() * sizeof(std::uint32_t));
-        auto rgbBuffer = gpu::uploadBuffer(c.rgb.data(), c.rgb.size() * sizeof(std::uint16_t));
-        // Adding: the chunk's rows so far go up to be added to in place.
-        auto rows = addTo ? gpu::uploadBuffer(out.data() + begin * stride, count * stride * sizeof(double))
-                          : gpu::Buffer::create(count * stride * sizeof(double));
-        auto counts = addTo ? gpu::uploadBuffer(out.countData() + begin, count * sizeof(std::uint32_t))
-                            : gpu::Buffer::create(count * sizeof(std::uint32_t));
-        bool allocated = true;
-        std::string why;
-        for (auto* b : {&vertexBuffer, &table, &bitBuffer, &rankBuffer, &rgbBuffer, &rows, &counts})
-            if (!*b) allocated = false, why = b->error().message;
-        if (!allocated) {
+        auto samples = uploadChunkSamples(chunkSamples);
+        auto rows = chunkSums(addTo, out.data() + begin * stride, count * stride * sizeof(double));
+        auto counts = chunkSums(addTo, out.countData() + begin, count * sizeof(std::uint32_t));
+        const Error* refused = nullptr;
+        for (const Error* e : {errorOf(vertexBuffer), errorOf(samples), errorOf(rows), errorOf(counts)})
+            if (e) refused = e;
+        if (refused) {
             // The driver ran out of memory: the same vertices again in chunks half as large.
-            if (chunk <= 64)
-                return fail("the GPU normal equations cannot allocate their buffers even for 64 vertices (" + why +
-                            "); lower --gpu-memory-budget or use --device cpu");
-            chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
+            if (auto st = halveChunk(chunk, "the GPU normal equations", refused->message); !st) return st;
             continue;
         }
         vertexBuffer->bindStorage(0);
-        table->bindStorage(1);
-        bitBuffer->bindStorage(2);
-        rankBuffer->bindStorage(3);
-        rgbBuffer->bindStorage(4);
+        samples->bind(1);
         centerBuffer->bindStorage(5);
         rows->bindStorage(6);
         counts->bindStorage(7);
