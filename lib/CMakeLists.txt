@@ -10,8 +10,8 @@ relume_module(model
 
 relume_module(io
   SOURCES io/atomic_file.cpp io/camera_json.cpp io/image_io.cpp io/lp_file.cpp io/mesh_io.cpp
-          io/ply_export.cpp io/gltf_export.cpp io/project_file.cpp io/camera_formats.cpp io/camera_format_meshlab.cpp
-          io/camera_format_colmap.cpp io/camera_format_metashape.cpp io/exif_focal.cpp io/point_pairs.cpp
+          io/ply_export.cpp io/gltf_export.cpp io/project_file.cpp io/project_lock.cpp io/camera_formats.cpp
+          io/camera_format_meshlab.cpp io/camera_format_colmap.cpp io/camera_format_metashape.cpp io/exif_focal.cpp io/point_pairs.cpp
   DEPS relume::model nlohmann_json::nlohmann_json opencv_core
   PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
                PkgConfig::LIBXML2 TinyGLTF::TinyGLTF)
@@ -63,7 +63,7 @@ relume_module(fit
 
 # The next light: votes over the largest angular gaps, scored by simulated shadow maps.
 relume_module(suggest
-  SOURCES suggest/next_light.cpp suggest/gpu_scoring.cpp
+  SOURCES suggest/next_light.cpp suggest/gpu_scoring.cpp suggest/coverage_measure.cpp
   DEPS relume::samples relume::raster relume::gpu)
 
 relume_module(render

@@ -11,7 +11,7 @@ layout(local_size_x = 64) in;
 #include "common.glsl"
 
 struct Photo {
-    vec4 light;      // xyz: world light direction
+    vec4 light;      // xyz: world light direction; w: the photo's range exponent
     uvec4 offsets;   // x: first bit word (pairs of uints), y: first rank, z: first 16-bit rgb value, w: centre group
 };
 
@@ -24,7 +24,7 @@ layout(std430, binding = 5) readonly buffer Centers { vec4 centers[]; };
 layout(std430, binding = 6) buffer Rows { double rows[]; };          // uStride per vertex
 layout(std430, binding = 7) buffer Counts { uint counts[]; };
 layout(std430, binding = 8) readonly buffer Learned { float learned[]; };  // the learned model's basis
-layout(std430, binding = 9) readonly buffer SrgbTable { float srgbTable[]; };  // sRGB of every 16-bit value
+layout(std430, binding = 9) readonly buffer SrgbTable { float srgbTable[]; };  // sRGB of every 16-bit value, per range exponent
 
 uniform uint uCount;       // vertices in this chunk
 uniform uint uPhotoCount;
@@ -84,7 +84,10 @@ void main() {
         double y[3];
         for (uint ch = 0u; ch < 3u; ++ch) {
             const uint value = rgbValue(ph.offsets.z + 3u * index + ch);
-            y[ch] = uSrgb != 0 ? double(srgbTable[value]) : double(value) * (1.0lf / 65535.0lf);
+            // The photo's range exponent e = light.w (samples::PhotoSamples::rangeExponent): one
+            // sRGB table per exponent, 65536 entries each.
+            const uint e = uint(ph.light.w);
+            y[ch] = uSrgb != 0 ? double(srgbTable[65536u * e + value]) : double(value) * (double(1u << e) / 65535.0lf);
         }
         // samples::addSampleToRow.
         uint g = base;

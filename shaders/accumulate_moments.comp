@@ -10,7 +10,7 @@ layout(local_size_x = 64) in;
 #include "common.glsl"
 
 struct Photo {
-    vec4 light;      // xyz: world light direction
+    vec4 light;      // xyz: world light direction; w: the photo's range exponent
     uvec4 offsets;   // x: first bit word (pairs of uints), y: first rank, z: first 16-bit rgb value, w: centre group
 };
 
@@ -79,7 +79,9 @@ void main() {
         s[4] += w2 * x4;
         s[5] += w2 * (x1 * x4);
         s[6] += w2 * (x2 * x4);
-        precise double ws = w * (1.0lf / 65535.0lf);  // double literals: 1.0 / 65535.0 would be a float
+        // The photo's range scale 2^e (light.w = e): samples::PhotoSamples::rangeScale. Double
+        // literals: 1.0 / 65535.0 would be a float.
+        precise double ws = w * (double(1u << uint(ph.light.w)) / 65535.0lf);
         for (uint ch = 0u; ch < 3u; ++ch) {
             precise double y = ws * double(rgbValue(ph.offsets.z + 3u * index + ch));
             t[4u * ch] += y;

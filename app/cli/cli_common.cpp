@@ -10,6 +10,29 @@
 
 namespace relume::cli {
 
+namespace {
+std::string& commandLine() {
+    static std::string line = "relume";
+    return line;
+}
+}  // namespace
+
+void setCommandLine(int argc, char** argv) {
+    std::string line = "relume";
+    // The command and its first arguments: enough to recognise it, short enough for a message.
+    for (int i = 1; i < argc && i < 4; ++i) line += std::string(" ") + argv[i];
+    if (argc > 4) line += " …";
+    commandLine() = line;
+}
+
+Expected<pipeline::Session> openSession(const std::string& folder, Access access, const GlobalOptions& options) {
+    pipeline::OpenOptions o;
+    o.write = access == Access::Write;
+    o.command = commandLine();
+    o.waitSeconds = options.waitSeconds;
+    return pipeline::Session::open(folder, o);
+}
+
 std::atomic<bool>& cancelFlag() {
     static std::atomic<bool> flag{false};
     return flag;

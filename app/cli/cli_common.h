@@ -21,7 +21,16 @@ struct GlobalOptions {
     bool quiet = false;
     std::string device = "auto";     // --device auto|gpu|cpu
     std::size_t gpuMemoryBudgetMiB = 0;  // --gpu-memory-budget; 0: from the driver
+    double waitSeconds = 5;              // --wait: for another command that writes the project
 };
+
+// The command line, as the project's lock names its holder (set once by main).
+void setCommandLine(int argc, char** argv);
+
+// Commands that change the project open it for writing: they hold its lock while they run.
+// Commands that only read it (info, render, validate, export, coverage, suggest) take no lock.
+enum class Access { Read, Write };
+Expected<pipeline::Session> openSession(const std::string& folder, Access access, const GlobalOptions& options);
 
 // Set by the SIGINT handler; every Job made by makeJob() watches it.
 std::atomic<bool>& cancelFlag();

@@ -47,18 +47,8 @@ json projectInfoJson(const pipeline::Session& s) {
                      {"role", model::roleName(ph.role)},
                      {"status", model::statusName(ph.status)},
                      {"message", ph.message},
-                     {"light_world", nullptr},
-                     {"light_lp", nullptr},
-                     {"azimuth_deg", nullptr},
-                     {"elevation_deg", nullptr}};
-        if (ph.light) {
-            const Eigen::Vector3d lp = model::worldToLp(*ph.light, p.views[ph.view].camera);
-            const auto ae = model::azimuthElevation(lp);
-            item["light_world"] = {ph.light->x(), ph.light->y(), ph.light->z()};
-            item["light_lp"] = {lp.x(), lp.y(), lp.z()};
-            item["azimuth_deg"] = ae.azimuthDeg;
-            item["elevation_deg"] = ae.elevationDeg;
-        }
+                     {"light_world", nullptr}};
+        addLightFields(item, p, ph);
         photos.push_back(item);
     }
     return {{"name", p.name},
@@ -69,14 +59,39 @@ json projectInfoJson(const pipeline::Session& s) {
             {"settings", io::settingsToJson(p.settings)}};
 }
 
+void addLightFields(json& item, const model::Project& project, const model::Photo& photo) {
+    item["light_lp"] = item["light_world"] = item["azimuth_deg"] = item["elevation_deg"] = nullptr;
+    if (!photo.lightLp) return;
+    const Eigen::Vector3d& lp = *photo.lightLp;
+    const Eigen::Vector3d world = *model::worldLight(project, photo);
+    const auto ae = model::azimuthElevation(lp);
+    item["light_lp"] = {lp.x(), lp.y(), lp.z()};
+    item["light_world"] = {world.x(), world.y(), world.z()};
+    item["azimuth_deg"] = ae.azimuthDeg;
+    item["elevation_deg"] = ae.elevationDeg;
+}
+
 json fitSummaryJson(const pipeline::FitSummary& f, model::ReflectanceModel m, std::size_t vertices) {
+    json counts = json::array();
+    for (const auto& c : f.sampleCounts)
+        counts.push_back({{"photo", c.photo},
+                          {"facing", c.counts.facing},
+                          {"visible", c.counts.visible},
+                          {"in_image", c.counts.inImage},
+                          {"lit", c.counts.lit},
+                          {"saturated", c.counts.saturated},
+                          {"beyond_range", c.counts.beyondRange},
+                          {"kept", c.counts.kept}});
     return {{"model", std::string(model::modelName(m))},
+            {"sample_counts", counts},
             {"vertices", vertices},
             {"photos_used", f.photosUsed},
             {"photos_projected", f.photosProjected},
             {"photos_projected_gpu", f.photosProjectedGpu},
             {"photos_from_cache", f.photosFromCache},
             {"photos_failed", f.photosFailed},
+            {"photos_unaligned", f.photosUnaligned},
+            {"notes", f.notes},
             {"samples", f.samples},
             {"fitted", f.fitted},
             {"under_determined", f.underDetermined},
@@ -108,7 +123,8 @@ json validationJson(const pipeline::ValidationReport& r) {
             {"mean_psnr_srgb", r.meanPsnrSrgb},
             {"mean_psnr_linear", r.meanPsnrLinear},
             {"mean_rmse", r.meanRmseLinear},
-            {"mean_rmse_srgb", r.meanRmseSrgb}};
+            {"mean_rmse_srgb", r.meanRmseSrgb},
+            {"notes", r.notes}};
 }
 
 json coverageJson(const std::vector<pipeline::ViewCoverage>& views) {

@@ -105,9 +105,10 @@ void printReport(const pipeline::AlignReport& r) {
 Status runAlign(const AlignArgs& a, const GlobalOptions& g) {
     auto device = openDevice(g);  // declared first: it outlives the session
     if (!device) return std::unexpected(device.error());
-    auto session = pipeline::Session::open(a.project);
+    auto session = openSession(a.project, Access::Write, g);
     if (!session) return std::unexpected(session.error());
     if (auto st = useDevice(*session, *device, g); !st) return st;
+    if (auto st = session->checkOutput(a.overlay, "--overlay"); !st) return st;
     auto view = session->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
     pipeline::AlignRequest request;

@@ -53,6 +53,7 @@ struct BenchArgs {
     std::string scene, region, against;
     std::vector<std::string> items;
     int maxPhotos = 0;
+    std::string lamp;  // guide: dome, hand, or both (empty)
 };
 
 // Collects the runs while printing them as usual.
@@ -204,7 +205,8 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
                                      })
             ->Unit(benchmark::kMillisecond)->Iterations(3);
     }
-    // One next-light suggestion for the workload's view: votes, 10 simulated shadow maps.
+    // One next-light suggestion for the workload's view: votes, 10 simulated shadow maps; the light
+    // measure, whose scoring has a GPU twin (the default coverage measure scores on the CPU, below).
     const std::string suggestName = "suggest/" + sizes + "/" + std::to_string(photos) + "photos";
     const auto suggestOnce = [&](benchmark::State& st, const suggest::SuggestOptions& options, suggest::GpuScorer* scorer) {
         for (auto _ : st) {
@@ -217,9 +219,20 @@ json runSpeed(const BenchArgs& a, const GlobalOptions& g) {
     for (const bool onGpu : {false, true}) {
         if (onGpu && !gpuScorer) break;
         benchmark::RegisterBenchmark((suggestName + (onGpu ? "/gpu" : "/cpu")).c_str(),
-                                     [&, onGpu](benchmark::State& st) { suggestOnce(st, {}, onGpu ? &*gpuScorer : nullptr); })
+                                     [&, onGpu](benchmark::State& st) {
+                                         suggestOnce(st, {}, onGpu ? &*gpuScorer : nullptr);
+                                     })
             ->Unit(benchmark::kMillisecond)->Iterations(2);
     }
+    // The default coverage measure (the spread candidates ranked without shadows first, the best 10
+    // simulated), on the CPU.
+    benchmark::RegisterBenchmark(("suggest_coverage/" + sizes + "/" + std::to_string(photos) + "photos/cpu").c_str(),
+                                 [&](benchmark::State& st) {
+                                     suggest::SuggestOptions coverage;
+                                     coverage.measure = suggest::SuggestMeasure::Coverage;
+                                     suggestOnce(st, coverage, nullptr);
+                                 })
+        ->Unit(benchmark::kMillisecond)->Iterations(2);
     // The same with METHOD's θ measure (suggest --measure reflection), on the CPU.
     benchmark::RegisterBenchmark(("suggest_reflection/" + sizes + "/" + std::to_string(photos) + "photos/cpu").c_str(),
                                  [&](benchmark::State& st) {
@@ -693,7 +706,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     // The guided-acquisition experiments: minutes of work, only when asked for.
     const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
     const GuideBenchArgs guideArgs{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work),
-                                   work, sharedDataFolder(), a.maxPhotos};
+                                   work, sharedDataFolder(), a.maxPhotos, a.lamp};
     if (a.only == "guide" || a.only == "propagation") {
         const bool guide = a.only == "guide";
         if (!a.json)
@@ -747,6 +760,11 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--max-photos", args->maxPhotos, "guide: photos per order, start lights included (default 40, at\n"
                                                    "most the dome's 104 lights; more photos, longer runs)")
         ->check(CLI::Range(6, 104));
+    c->add_option("--lamp", args->lamp,
+                  "guide: the mini-dome (dome: suggestions ranked among the dome's lights), the paper's loop with a\n"
+                  "hand-held lamp (hand: free suggestions, the lamp at the nearest of 300 reachable directions, 3° off),\n"
+                  "or both (default)")
+        ->check(CLI::IsMember({"dome", "hand", "both"}));
     c->add_option("--work", args->work, "keep the experiments' projects in this folder");
     c->add_flag("--json", args->json, "machine-readable output");
     c->callback([args, &g, &code] { code = runCommand([&] { return runBench(*args, g); }); });

@@ -71,10 +71,24 @@ Expected<json> runPropagationBench(const GuideBenchArgs& a, const Job& job) {
     return out;
 }
 
+// The hand-held loop's text figures: its curve beside the random median and the uniform order.
+void printHandHeld(const std::string& scene, const pipeline::GuideExperimentSpec& spec, const pipeline::GuideResult& r) {
+    std::printf("%s, hand-held lamp (%d reachable directions above %.0f°, the lamp %.0f° off the suggestion's nearest): "
+                "every one gives %.2f dB; the lamp landed a median %.1f° from the suggestion\n"
+                "  photos  hand-held  random median  uniform\n",
+                scene.c_str(), spec.domeLights, spec.minElevationDeg, spec.handErrorDeg, r.allLightsPsnr,
+                r.medianLampOffsetDeg);
+    for (std::size_t k = 0; k < r.photos.size(); ++k)
+        std::printf("  %6d  %9.2f  %13.2f  %7.2f\n", r.photos[k], r.curve("hand-held").psnr[k],
+                    r.curve("random median").psnr[k], r.curve("uniform").psnr[k]);
+}
+
 Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
     const auto scenes = benchScenes(a);
     json out = json::array();
-    for (const auto& scene : scenes) {
+    for (const auto& scene : scenes)
+    for (const bool hand : {false, true}) {
+        if ((hand && a.lamp == "dome") || (!hand && a.lamp == "hand")) continue;  // "both" or "": both
         auto loaded = io::loadMesh(scene.mesh);
         if (!loaded) return std::unexpected(loaded.error());
         const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
@@ -82,8 +96,12 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
         spec.name = scene.name;
         spec.mesh = &loaded->mesh;
         spec.material = &material;
+        if (hand) {
+            spec.lamp = pipeline::GuideExperimentSpec::Lamp::HandHeld;
+            spec.domeLights = 300;  // the dense set of reachable directions, ~7° apart
+        }
         if (a.quick) {
-            spec.domeLights = 30;
+            spec.domeLights = hand ? 60 : 30;
             spec.maxPhotos = 12;
             spec.randomOrders = 2;
             spec.width = 160;
@@ -92,18 +110,22 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
         if (a.maxPhotos) spec.maxPhotos = std::min(a.maxPhotos, spec.domeLights);
         if (!a.json)
             std::cerr << "guide experiment on the " << scene.name << " (" << loaded->mesh.vertexCount() << " vertices): "
-                      << spec.domeLights << " dome lights, " << spec.controlLights << " control photos, "
+                      << (hand ? "a hand-held lamp over " : "") << spec.domeLights
+                      << (hand ? " reachable directions, " : " dome lights, ") << spec.controlLights << " control photos, "
                       << spec.randomOrders << " random orders, up to " << spec.maxPhotos << " photos…" << std::endl;
-        auto r = pipeline::runGuideExperiment(a.work / ("guide-" + scene.name), spec, job);
+        const std::string name = "guide-" + scene.name + (hand ? "-hand" : "");
+        auto r = pipeline::runGuideExperiment(a.work / name, spec, job);
         if (!r) return std::unexpected(r.error());
         std::error_code ec;
         fs::create_directories(a.out, ec);
-        const fs::path csv = a.out / ("guide-" + scene.name + ".csv"), png = a.out / ("guide-" + scene.name + ".png");
+        const fs::path csv = a.out / (name + ".csv"), png = a.out / (name + ".png");
         if (auto st = pipeline::writeGuideCsv(csv, *r); !st) return std::unexpected(st.error());
         if (auto st = pipeline::writeGuidePlot(png, *r); !st) return std::unexpected(st.error());
         json curves = json::object();
         for (const auto& c : r->curves) curves[c.order] = c.psnr;
         json j = {{"scene", scene.name},
+                  {"lamp", r->lamp},
+                  {"median_lamp_offset_deg", r->medianLampOffsetDeg},
                   {"vertices", loaded->mesh.vertexCount()},
                   {"dome_lights", spec.domeLights},
                   {"control_photos", spec.controlLights},
@@ -118,6 +140,10 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
                   {"plot", png.string()}};
         out.push_back(j);
         if (a.json) continue;
+        if (hand) {
+            printHandHeld(scene.name, spec, *r);
+            continue;
+        }
         std::printf("%s: every %d dome lights give %.2f dB\n  photos  suggested  suggested (θ)  random median  uniform\n",
                     scene.name.c_str(), spec.domeLights, r->allLightsPsnr);
         for (std::size_t k = 0; k < r->photos.size(); ++k)

@@ -1,6 +1,7 @@
 #pragma once
-// `relume bench --only guide`: the paper's mini-dome experiment (pipeline/guide_experiment.h) on
-// the bunny and the dragon, with the control PSNR curves printed and written as CSV and PNG.
+// `relume bench --only guide`: the paper's mini-dome experiment and its hand-held loop
+// (pipeline/guide_experiment.h) on the bunny and the dragon, with the control PSNR curves printed
+// and written as CSV and PNG.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -17,6 +18,7 @@ struct GuideBenchArgs {
     std::filesystem::path work;      // the experiments' projects
     std::filesystem::path data;      // the shared data folder
     int maxPhotos = 0;               // guide: photos per order (0: the experiment's default, 40)
+    std::string lamp;                // guide: "dome" | "hand" (a hand-held lamp) | "" (both)
 };
 
 Expected<nlohmann::json> runGuideBench(const GuideBenchArgs& args, const Job& job);

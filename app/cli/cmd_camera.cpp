@@ -55,7 +55,7 @@ std::string firstPhotoName(const pipeline::Session& s, int view) {
     return "";
 }
 
-Status runImport(const ImportArgs& a) {
+Status runImport(const ImportArgs& a, const GlobalOptions& g) {
     auto format = formatOption(a.format);
     if (!format) return std::unexpected(format.error());
     if (a.project.empty() != a.view.empty()) return fail("--project and --view go together");
@@ -68,7 +68,7 @@ Status runImport(const ImportArgs& a) {
     std::string image = a.image;
     bool implicitName = false;
     if (!a.project.empty()) {
-        auto s = pipeline::Session::open(a.project);
+        auto s = openSession(a.project, Access::Write, g);
         if (!s) return std::unexpected(s.error());
         auto v = s->resolveView(a.view);
         if (!v) return std::unexpected(v.error());
@@ -92,6 +92,8 @@ Status runImport(const ImportArgs& a) {
         if (!c) return fail(a.file + ": " + c.error().message + (implicitName ? " (the view's first photo is \"" + image + "\")" : ""));
         camera = *c;
     }
+    if (session)
+        if (auto st = session->checkOutput(a.out, "--out"); !st) return st;
     if (camera && session)
         if (auto st = session->setCamera(view, *camera, std::string("imported (") + io::cameraFormatName(*format) + ")");
             !st)
@@ -126,17 +128,18 @@ Status runImport(const ImportArgs& a) {
     return {};
 }
 
-Status runExport(const ExportArgs& a) {
+Status runExport(const ExportArgs& a, const GlobalOptions& g) {
     auto format = formatOption(a.format);
     if (!format) return std::unexpected(format.error());
-    auto s = pipeline::Session::open(a.project);
+    auto s = openSession(a.project, Access::Read, g);
     if (!s) return std::unexpected(s.error());
     auto view = s->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
     const auto& v = s->project().views[*view];
     std::string image = firstPhotoName(*s, *view);
     if (image.empty()) image = v.name;
-    if (auto st = io::exportCameras(a.out, *format, {{image, v.camera}}); !st) return fail(a.out + ": " + st.error().message);
+    if (auto st = s->checkOutput(a.out, "--out"); !st) return st;
+    if (auto st = io::exportCameras(a.out, *format, {{image, v.camera}}); !st) return st;
     std::cout << "wrote the camera of view \"" << v.name << "\" (" << image << ") as " << io::cameraFormatName(*format)
               << " to " << a.out << "\n";
     return {};
@@ -144,7 +147,7 @@ Status runExport(const ExportArgs& a) {
 
 }  // namespace
 
-void addCameraCommands(CLI::App& app, const GlobalOptions&, ExitCode& code) {
+void addCameraCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto* camera = app.add_subcommand("camera", "import cameras from MeshLab, COLMAP, Metashape; export a view's camera");
     camera->require_subcommand(1);
     camera->footer(kFormatsHelp);
@@ -169,7 +172,7 @@ void addCameraCommands(CLI::App& app, const GlobalOptions&, ExitCode& code) {
                 "  relume camera import sparse/0 --format colmap --image IMG_0012.JPG --out front.json\n"
                 "  relume camera import vase.mlp --format mlp --project vase.relume --view front\n"
                 "  relume camera import cameras.xml --format metashape --json");
-    cIn->callback([in, &code] { code = runCommand([&] { return runImport(*in); }); });
+    cIn->callback([in, &g, &code] { code = runCommand([&] { return runImport(*in, g); }); });
 
     auto out = std::make_shared<ExportArgs>();
     auto* cOut = camera->add_subcommand("export", "write a view's camera in another tool's format");
@@ -182,7 +185,7 @@ void addCameraCommands(CLI::App& app, const GlobalOptions&, ExitCode& code) {
     cOut->footer(std::string(kFormatsHelp) +
                  "\nThe camera is named after the view's first photo (its file name), or the view.\n"
                  "A MeshLab camera cannot hold lens distortion: such a view is refused for mlp.");
-    cOut->callback([out, &code] { code = runCommand([&] { return runExport(*out); }); });
+    cOut->callback([out, &g, &code] { code = runCommand([&] { return runExport(*out, g); }); });
 }
 
 }  // namespace relume::cli

@@ -143,8 +143,9 @@ Status runColor(const ColorArgs& a, const GlobalOptions& g) {
     }
     if (a.project.empty() || a.view.empty())
         return fail("give the project and --view, with --chart PHOTO or --off (or --chart-only PHOTO without a project)");
-    auto session = pipeline::Session::open(a.project);
+    auto session = openSession(a.project, Access::Write, g);
     if (!session) return std::unexpected(session.error());
+    if (auto st = session->checkOutput(a.image, "--image"); !st) return st;
     auto view = session->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
     const std::string viewName = session->project().views[static_cast<std::size_t>(*view)].name;

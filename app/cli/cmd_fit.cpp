@@ -52,10 +52,10 @@ struct OpenedProject {
     std::optional<pipeline::Session> session;
 };
 
-Expected<OpenedProject> openProject(const std::string& folder, const GlobalOptions& g) {
+Expected<OpenedProject> openProject(const std::string& folder, Access access, const GlobalOptions& g) {
     auto device = openDevice(g);
     if (!device) return std::unexpected(device.error());
-    auto session = pipeline::Session::open(folder);
+    auto session = openSession(folder, access, g);
     if (!session) return std::unexpected(session.error());
     OpenedProject p{std::move(*device), std::move(*session)};
     if (auto st = useDevice(*p.session, p.device, g); !st) return std::unexpected(st.error());
@@ -63,7 +63,7 @@ Expected<OpenedProject> openProject(const std::string& folder, const GlobalOptio
 }
 
 Status runFit(const FitArgs& a, const GlobalOptions& g) {
-    auto opened = openProject(a.project, g);
+    auto opened = openProject(a.project, Access::Write, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
     const auto& device = opened->device;
@@ -131,6 +131,12 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
                   << std::fixed << std::setprecision(2) << seconds << " s on the " << device.description << "\n"
                   << "vertices: " << summary.fitted << " fitted, " << summary.underDetermined
                   << " under-determined, " << summary.unobserved << " unobserved\n";
+        for (const auto& n : summary.notes) std::cout << "  note: " << n << "\n";
+        for (const auto& c : summary.sampleCounts)
+            if (c.notable())
+                std::cout << "  photo " << c.photo << ": " << c.dropped() << " of its " << c.counts.lit
+                          << " lit samples dropped for their colour (" << c.counts.saturated << " clipped in the photo, "
+                          << c.counts.beyondRange << " beyond the colour correction's range)\n";
         const auto& pr = summary.propagation;
         if (pr.enabled)
             std::cout << "propagation: " << pr.samples << " samples borrowed by " << pr.receivers
@@ -149,14 +155,16 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
 }
 
 Status runRender(const RenderArgs& a, const GlobalOptions& g) {
-    auto opened = openProject(a.project, g);
+    auto opened = openProject(a.project, Access::Read, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
     if (a.view.empty() == a.camera.empty()) return fail("give exactly one of --view or --camera");
+    if (auto st = s->checkOutput(a.out, "--out"); !st) return st;
     model::Camera camera;
     if (!a.view.empty()) {
         auto v = s->resolveView(a.view);
         if (!v) return std::unexpected(v.error());
+        if (auto st = s->requireAligned(*v); !st) return st;
         camera = s->project().views[*v].camera;
     } else {
         auto c = io::readCameraFile(a.camera);
@@ -186,13 +194,15 @@ Status runRender(const RenderArgs& a, const GlobalOptions& g) {
 }
 
 Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
-    auto opened = openProject(a.project, g);
+    auto opened = openProject(a.project, Access::Read, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
+    const fs::path defaultMaps = io::cacheFolder(a.project) / "validation";
+    if (auto st = s->checkOutput(a.maps, "--maps", defaultMaps); !st) return st;
     const Job job = makeJob(g);
     auto fit = s->fit(job);
     if (!fit) return std::unexpected(fit.error());
-    const fs::path maps = a.maps.empty() ? io::cacheFolder(a.project) / "validation" : fs::path(a.maps);
+    const fs::path maps = a.maps.empty() ? defaultMaps : fs::path(a.maps);
     auto report = pipeline::validate(*s, *fit, maps, job);
     if (!report) return std::unexpected(report.error());
     if (a.json) {
@@ -204,6 +214,7 @@ Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
         std::cout << "photo " << p.photo << " " << p.file << ": PSNR " << p.psnrSrgb << " dB sRGB, "
                   << p.psnrLinear << " dB linear, RMSE " << std::setprecision(4) << p.rmseLinear
                   << std::setprecision(2) << " (" << p.pixels << " px) → " << p.errorMap.string() << "\n";
+    for (const auto& n : report->notes) std::cout << "note: " << n << "\n";
     std::cout << "mean: PSNR " << report->meanPsnrSrgb << " dB sRGB, " << report->meanPsnrLinear
               << " dB linear over " << report->photos.size() << " control photos\n";
     return {};
@@ -211,9 +222,10 @@ Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
 
 Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
     if (!a.image.empty() && a.view.empty()) return fail("--image names one image: give --view too");
-    auto opened = openProject(a.project, g);
+    auto opened = openProject(a.project, Access::Read, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
+    if (auto st = s->checkOutput(a.image, "--image", io::cacheFolder(a.project) / "coverage"); !st) return st;
     auto selected = selectViews(*s, a.view);
     if (!selected) return std::unexpected(selected.error());
     const std::vector<int>& views = *selected;
@@ -227,15 +239,16 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
         std::error_code ec;
         fs::create_directories(image.parent_path().empty() ? fs::path(".") : image.parent_path(), ec);
         const auto c = s->coverage(v, *fit, job, &image);
+        const bool drawn = s->viewAligned(v);  // no image from a placeholder pose
         json j = coverageJson({c})[0];
-        j["image"] = image.string();
+        j["image"] = drawn ? json(image.string()) : json(nullptr);
         list.push_back(j);
         if (!a.json)
             std::cout << "view \"" << name << "\": " << c.visible << " visible vertices, " << c.fitted << " fitted, "
                       << c.underDetermined << " under-determined, " << c.unobserved << " unobserved; largest gap "
                       << std::fixed << std::setprecision(1) << c.medianGapDeg << "° median, " << c.p90GapDeg
-                      << "° at the 90th percentile\n  " << c.verdict << "\n  image: " << image.string() << "\n"
-                      << std::defaultfloat;
+                      << "° at the 90th percentile\n  " << c.verdict << "\n"
+                      << (drawn ? "  image: " + image.string() + "\n" : "") << std::defaultfloat;
     }
     if (a.json) printJson({{"views", list}});
     return {};
@@ -243,9 +256,12 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
 
 Status runExport(const ExportArgs& a, const GlobalOptions& g) {
     if (a.ply.empty() && a.gltf.empty()) return fail("give --ply F.ply, --gltf F.glb (or .gltf), or both");
-    auto opened = openProject(a.project, g);
+    if (auto st = io::checkDistinctOutputs({{"--ply", a.ply}, {"--gltf", a.gltf}}); !st) return st;
+    auto opened = openProject(a.project, Access::Read, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
+    for (const auto& [option, file] : {std::pair{"--ply", a.ply}, std::pair{"--gltf", a.gltf}})
+        if (auto st = s->checkOutput(file, option); !st) return st;
     auto fit = s->fit(makeJob(g));
     if (!fit) return std::unexpected(fit.error());
     using pipeline::ExportFormat;

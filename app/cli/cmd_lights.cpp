@@ -38,8 +38,8 @@ Expected<Eigen::Vector2d> parsePoint(const std::string& text, const std::string&
     return p;
 }
 
-Status runSphere(const SphereArgs& a) {
-    auto s = pipeline::Session::open(a.project);
+Status runSphere(const SphereArgs& a, const GlobalOptions& g) {
+    auto s = openSession(a.project, Access::Write, g);
     if (!s) return std::unexpected(s.error());
     auto view = s->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
@@ -89,26 +89,15 @@ json photoLightJson(const pipeline::Session& s, const model::Photo& p) {
     json item = {{"photo", p.id},
                  {"file", p.originalName},
                  {"source", model::lightSourceName(p.lightSource)},
-                 {"status", p.light ? model::lightStatusName(p.lightStatus) : "failed"},
-                 {"confidence", p.light ? p.lightConfidence : 0.0},
-                 {"message", p.lightMessage},
-                 {"light_lp", nullptr},
-                 {"light_world", nullptr},
-                 {"azimuth_deg", nullptr},
-                 {"elevation_deg", nullptr}};
-    if (p.light) {
-        const Eigen::Vector3d lp = model::worldToLp(*p.light, s.project().views[p.view].camera);
-        const auto ae = model::azimuthElevation(lp);
-        item["light_lp"] = {lp.x(), lp.y(), lp.z()};
-        item["light_world"] = {p.light->x(), p.light->y(), p.light->z()};
-        item["azimuth_deg"] = ae.azimuthDeg;
-        item["elevation_deg"] = ae.elevationDeg;
-    }
+                 {"status", p.lightLp ? model::lightStatusName(p.lightStatus) : "failed"},
+                 {"confidence", p.lightLp ? p.lightConfidence : 0.0},
+                 {"message", p.lightMessage}};
+    addLightFields(item, s.project(), p);
     return item;
 }
 
 Status runLights(const LightsArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
+    auto s = openSession(a.project, Access::Write, g);
     if (!s) return std::unexpected(s.error());
     auto selected = selectViews(*s, a.view);
     if (!selected) return std::unexpected(selected.error());
@@ -116,7 +105,10 @@ Status runLights(const LightsArgs& a, const GlobalOptions& g) {
     const bool editing = !a.set.empty() || !a.importLp.empty() || !a.exportLp.empty();
     if ((!a.importLp.empty() || !a.exportLp.empty()) && a.view.empty())
         return fail("--import-lp and --export-lp need --view: an .lp file holds the lights of one view");
+    if (auto st = s->checkOutput(a.exportLp, "--export-lp"); !st) return st;
     std::vector<std::string> notes;
+    // Every --set checked before the first is stored: all or nothing.
+    std::vector<std::pair<int, Eigen::Vector3d>> sets;
     for (const auto& item : a.set) {
         const auto eq = item.find('=');
         if (eq == std::string::npos) return fail("--set: expected PHOTO=X,Y,Z, got \"" + item + "\"");
@@ -128,8 +120,13 @@ Status runLights(const LightsArgs& a, const GlobalOptions& g) {
         }
         auto l = parseVector3(item.substr(eq + 1), "--set");
         if (!l) return std::unexpected(l.error());
-        if (auto st = s->setLight(id, *l); !st) return st;
+        auto d = model::normalizedDirection(*l);
+        if (!d) return fail("--set " + item + ": " + d.error().message);
+        if (!s->project().findPhoto(id)) return fail("--set: no photo " + std::to_string(id));
+        sets.emplace_back(id, *d);
     }
+    for (const auto& [id, light] : sets)
+        if (auto st = s->setLight(id, light); !st) return st;
     if (!a.importLp.empty()) {
         auto r = s->importLp(views.front(), a.importLp);
         if (!r) return std::unexpected(r.error());
@@ -181,7 +178,7 @@ void addLightCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cs->add_option("--rim", sa->rim, "set an outline from rim points X,Y (≥ 3; ≥ 5 with --ellipse)");
     cs->add_flag("--ellipse", sa->ellipse, "fit an ellipse to the --rim points");
     cs->add_flag("--json", sa->json, "machine-readable output");
-    cs->callback([sa, &code] { code = runCommand([&] { return runSphere(*sa); }); });
+    cs->callback([sa, &g, &code] { code = runCommand([&] { return runSphere(*sa, g); }); });
 
     auto la = std::make_shared<LightsArgs>();
     auto* cl = app.add_subcommand(

@@ -67,8 +67,8 @@ Status runNew(const NewArgs& a) {
     return {};
 }
 
-Status runAddView(const AddViewArgs& a) {
-    auto s = pipeline::Session::open(a.project);
+Status runAddView(const AddViewArgs& a, const GlobalOptions& g) {
+    auto s = openSession(a.project, Access::Write, g);
     if (!s) return std::unexpected(s.error());
     std::string how;
     auto camera = a.camera.empty() ? pipeline::cameraFromPhoto(a.fromPhoto, a.focal, &how) : io::readCameraFile(a.camera);
@@ -90,7 +90,7 @@ Status runAddView(const AddViewArgs& a) {
 }
 
 Status runAddPhoto(const AddPhotoArgs& a, const GlobalOptions& g) {
-    auto s = pipeline::Session::open(a.project);
+    auto s = openSession(a.project, Access::Write, g);
     if (!s) return std::unexpected(s.error());
     auto view = s->resolveView(a.view);
     if (!view) return std::unexpected(view.error());
@@ -168,7 +168,7 @@ Status runDeviceInfo(const InfoArgs& a, const GlobalOptions& g) {
 Status runInfo(const InfoArgs& a, const GlobalOptions& g) {
     if (a.device) return runDeviceInfo(a, g);
     if (a.project.empty()) return fail("give the project folder (or --device to describe the compute device)");
-    auto s = pipeline::Session::open(a.project);
+    auto s = openSession(a.project, Access::Read, g);
     if (!s) return std::unexpected(s.error());
     const json j = projectInfoJson(*s);
     if (a.json) {
@@ -233,11 +233,11 @@ void addProjectCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     cView->add_option("--focal", viewArgs->focal, "with --from-photo: the focal in pixels")->needs(viewPhoto)->check(CLI::PositiveNumber);
     cView->add_option("--name", viewArgs->name, "view name (default view<N>)");
     cView->add_flag("--json", viewArgs->json, "machine-readable output");
-    cView->callback([viewArgs, &code] {
+    cView->callback([viewArgs, &g, &code] {
         code = runCommand([&]() -> Status {
             if (viewArgs->camera.empty() && viewArgs->fromPhoto.empty())
                 return fail("add-view needs --camera C.json or --from-photo PHOTO");
-            return runAddView(*viewArgs);
+            return runAddView(*viewArgs, g);
         });
     });
 

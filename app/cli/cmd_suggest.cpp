@@ -1,6 +1,7 @@
 // `relume suggest`: where to put the lamp next for a view (README "Next light").
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "cli_common.h"
 #include "model/light.h"
@@ -13,8 +14,9 @@ using nlohmann::json;
 namespace {
 
 struct SuggestArgs {
-    std::string project, view, candidates, measure = "light";
+    std::string project, view, candidates, measure;
     int count = 3;
+    std::optional<double> minElevation;
     bool excludeUsed = false, json = false;
 };
 
@@ -23,7 +25,7 @@ Status runSuggest(const SuggestArgs& a, const GlobalOptions& g) {
     if (a.excludeUsed && a.candidates.empty()) return fail("--exclude-used needs --candidates");
     auto device = openDevice(g);  // declared first: it outlives the session
     if (!device) return std::unexpected(device.error());
-    auto s = pipeline::Session::open(a.project);
+    auto s = openSession(a.project, Access::Read, g);
     if (!s) return std::unexpected(s.error());
     if (auto st = useDevice(*s, *device, g); !st) return st;
     auto view = s->resolveView(a.view);
@@ -31,7 +33,10 @@ Status runSuggest(const SuggestArgs& a, const GlobalOptions& g) {
     pipeline::SuggestRequest request;
     if (!a.candidates.empty()) request.candidates = fs::path(a.candidates);
     request.excludeUsed = a.excludeUsed;
-    request.options.measure = a.measure == "reflection" ? suggest::SuggestMeasure::Reflection : suggest::SuggestMeasure::LightAngle;
+    request.minElevationDeg = a.minElevation;
+    if (a.measure == "reflection") request.measure = suggest::SuggestMeasure::Reflection;
+    if (a.measure == "light") request.measure = suggest::SuggestMeasure::LightAngle;
+    if (a.measure == "coverage") request.measure = suggest::SuggestMeasure::Coverage;
     auto report = s->suggestLight(*view, request, makeJob(g));
     if (!report) return std::unexpected(report.error());
     const model::Camera& camera = s->project().views[static_cast<std::size_t>(*view)].camera;
@@ -91,11 +96,19 @@ void addSuggestCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--candidates", a->candidates, "an .lp file of reachable directions (lp frame of the view) to rank");
     c->add_flag("--exclude-used", a->excludeUsed, "with --candidates: leave out those within 1° of a photo's light");
     c->add_option("--count", a->count, "how many to print, best first (default 3)");
+    c->add_option("--min-elevation", a->minElevation,
+                  "the lowest elevation a lamp can reach in the view's frame, degrees above the plane facing the\n"
+                  "camera (default 10 without --candidates: a hand-held lamp on the camera's side, above the table;\n"
+                  "none with them); directions below it are moved up to it, candidates below it left out")
+        ->check(CLI::Range(0.0, 89.0));
     c->add_option("--measure", a->measure,
-                  "how a candidate's new samples are scored against each vertex's existing ones: light (default;\n"
-                  "the angle to the nearest light that gave the vertex a kept sample, the mean over the vertices it lights)\n"
-                  "or reflection (METHOD.md and the paper: the distance in θ = ∠(R, E), summed); README \"Next light\"")
-        ->check(CLI::IsMember({"light", "reflection"}));
+                  "how a candidate's new samples are scored against each vertex's existing ones: coverage (default\n"
+                  "without --candidates; how much nearer it brings the directions that light each vertex to a light it\n"
+                  "has, over the lamp's reach, weighted by the vertex's share of the image; scored on the CPU), light\n"
+                  "(default with --candidates; the angle to the nearest light that gave the vertex a kept sample, the\n"
+                  "mean over the vertices it lights; on the GPU with --device gpu) or reflection (METHOD.md and the\n"
+                  "paper: the distance in θ = ∠(R, E), summed); README \"Next light\"")
+        ->check(CLI::IsMember({"coverage", "light", "reflection"}));
     c->add_flag("--json", a->json, "machine-readable: a list, best first (README \"JSON output\")");
     c->callback([a, &g, &code] { code = runCommand([&] { return runSuggest(*a, g); }); });
 }

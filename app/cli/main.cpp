@@ -34,7 +34,12 @@ int main(int argc, char** argv) {
     app.add_option("--gpu-memory-budget", global.gpuMemoryBudgetMiB,
                    "GPU memory a GPU stage (moments, fit) may hold at once, MiB (default: a quarter of what the\n"
                    "driver reports, else 512); larger meshes are processed in vertex chunks");
+    app.add_option("--wait", global.waitSeconds,
+                   "seconds to wait while another command changes the same project (default 5); then the\n"
+                   "command refuses, naming the one that holds the project")
+        ->check(CLI::NonNegativeNumber);
     app.fallthrough();
+    cli::setCommandLine(argc, argv);
 
     cli::ExitCode code = 0;
     cli::addProjectCommands(app, global, code);

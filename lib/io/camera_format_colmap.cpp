@@ -204,8 +204,25 @@ Expected<std::vector<NamedCamera>> importColmap(const fs::path& given) {
     return out;
 }
 
+// Where an export writes: into the folder given (created when missing), or beside a given
+// cameras.txt / images.txt.
+Expected<ColmapPaths> colmapExportPaths(const fs::path& given) {
+    std::error_code ec;
+    const bool named = given.filename() == "cameras.txt" || given.filename() == "images.txt";
+    const fs::path dir = named ? given.parent_path() : given;
+    if (!named && (given.extension() == ".txt" || (fs::exists(given, ec) && !fs::is_directory(given, ec))))
+        return fail("cannot write the COLMAP model to " + given.string() +
+                    ": a COLMAP text model is two files, cameras.txt and images.txt; give their folder (created "
+                    "when missing) or a path ending in images.txt");
+    if (!dir.empty() && !fs::is_directory(dir, ec)) {
+        fs::create_directories(dir, ec);
+        if (ec) return fail("cannot create the folder " + dir.string() + " for the COLMAP model (" + ec.message() + ")");
+    }
+    return ColmapPaths{dir / "cameras.txt", dir / "images.txt"};
+}
+
 Status exportColmap(const fs::path& given, const std::vector<NamedCamera>& cameras) {
-    auto paths = colmapPaths(given);
+    auto paths = colmapExportPaths(given);
     if (!paths) return std::unexpected(paths.error());
     std::string cams = "# Camera list with one line of data per camera:\n"
                        "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "model/light.h"
 
 namespace relume::io {
 
@@ -82,11 +83,11 @@ Expected<LpFile> parseLp(const std::string& text, const std::string& sourceName)
         std::string path = trim(t.substr(0, cut));
         // Path may be quoted when it holds spaces.
         if (path.size() >= 2 && path.front() == '"' && path.back() == '"') path = path.substr(1, path.size() - 2);
-        const double len = d.norm();
-        if (len < 1e-6)
-            return fail(sourceName + ": line " + std::to_string(lineNo) + ": the light for " + path +
-                        " has zero length");
-        lp.entries.push_back({path, baseNameOf(path), d / len, len});
+        auto unit = model::normalizedDirection(d);  // overflow-safe: 1e300 is a direction too
+        if (!unit)
+            return fail(sourceName + ": line " + std::to_string(lineNo) + ": the light for " + path + ": " +
+                        unit.error().message);
+        lp.entries.push_back({path, baseNameOf(path), *unit, d.norm()});
     }
     if (declared < 0) return fail(sourceName + ": the file is empty (expected a count line)");
     lp.declaredCount = declared;

@@ -91,21 +91,59 @@ Expected<model::SphereOutline> sphereFromJson(const json& j) {
     }
 }
 
-Expected<model::Photo> photoFromJson(const json& j, std::size_t viewCount) {
+// A path the manifest names (the mesh copy, a photo, a chart photo) must stay inside the project
+// folder: relative, without "..", so that a manifest from elsewhere cannot make Relume read or
+// remove files outside it.
+Status checkInsideProject(const std::string& path, const std::string& what) {
+    const fs::path p(path);
+    bool up = false;
+    for (const auto& part : p) up |= part == "..";
+    if (path.empty() || p.is_absolute() || p.has_root_name() || up)
+        return fail(what + " \"" + path + "\" is not a path inside the project folder");
+    return {};
+}
+
+Expected<std::optional<Eigen::Vector3d>> directionFromJson(const json& j, const char* key, int photo) {
+    if (!j.contains(key) || j[key].is_null()) return std::optional<Eigen::Vector3d>();
+    const auto& l = j[key];
+    auto dir = model::normalizedDirection(
+        Eigen::Vector3d(l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>()));
+    if (!dir) return fail("photo " + std::to_string(photo) + ": " + key + ": " + dir.error().message);
+    return std::optional<Eigen::Vector3d>(*dir);
+}
+
+// views: the project's views so far (a schema-1 light is read in its view's frame).
+Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vector<model::View>& views) {
     model::Photo p;
     try {
         p.id = j.at("id").get<int>();
         p.file = j.at("file").get<std::string>();
         p.originalName = j.value("original", fs::path(p.file).filename().string());
         p.view = j.at("view").get<int>();
-        if (j.contains("light") && !j["light"].is_null()) {
-            const auto& l = j["light"];
-            auto dir = model::normalizedDirection(
-                Eigen::Vector3d(l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>()));
-            if (!dir) return fail("photo " + std::to_string(p.id) + ": " + dir.error().message);
-            p.light = *dir;
+        if (auto st = checkInsideProject(p.file, "photo " + std::to_string(p.id) + ": its file"); !st)
+            return std::unexpected(st.error());
+        if (p.view < 0 || static_cast<std::size_t>(p.view) >= views.size())
+            return fail("photo " + std::to_string(p.id) + " names view " + std::to_string(p.view) +
+                        ", which does not exist");
+        if (schema >= 2) {
+            // "light" (world) is written for scripts only: the view-frame light is the record.
+            auto lp = directionFromJson(j, "light_lp", p.id);
+            if (!lp) return std::unexpected(lp.error());
+            p.lightLp = *lp;
+        } else {
+            // Schema 1 kept world lights: read in the view's frame at the pose it has now (the pose
+            // they were made with, unless the view was aligned after they were found).
+            auto world = directionFromJson(j, "light", p.id);
+            if (!world) return std::unexpected(world.error());
+            if (*world) p.lightLp = model::worldToLp(**world, views[p.view].camera);
         }
-        auto source = model::parseLightSource(j.value("light_source", p.light ? "manual" : "none"));
+        for (const auto& h : j.value("light_highlights", json::array())) {
+            if (h.is_null()) p.highlights.emplace_back();
+            else p.highlights.emplace_back(Eigen::Vector2d(h.at(0).get<double>(), h.at(1).get<double>()));
+            if (p.highlights.back() && !p.highlights.back()->allFinite())
+                return fail("photo " + std::to_string(p.id) + ": a highlight position is not finite");
+        }
+        auto source = model::parseLightSource(j.value("light_source", p.lightLp ? "manual" : "none"));
         auto lightStatus = model::parseLightStatus(j.value("light_status", "ok"));
         if (!source || !lightStatus) return fail("photo " + std::to_string(p.id) + ": unknown light source or status");
         p.lightSource = *source;
@@ -122,9 +160,6 @@ Expected<model::Photo> photoFromJson(const json& j, std::size_t viewCount) {
     } catch (const json::exception& e) {
         return fail(std::string("a photo entry is malformed: ") + e.what());
     }
-    if (p.view < 0 || static_cast<std::size_t>(p.view) >= viewCount)
-        return fail("photo " + std::to_string(p.id) + " names view " + std::to_string(p.view) +
-                    ", which does not exist");
     return p;
 }
 
@@ -145,10 +180,15 @@ Expected<model::Project> projectFromJson(const json& j) {
     try {
         p.name = j.value("name", "");
         p.meshFile = j.at("mesh").at("file").get<std::string>();
+        if (auto st = checkInsideProject(p.meshFile, "the mesh file"); !st) return std::unexpected(st.error());
         p.meshOriginalName = j.at("mesh").value("original", "");
         for (const auto& v : j.at("views")) {
             model::View view;
             view.name = v.at("name").get<std::string>();
+            if (auto problem = model::viewNameProblem(view.name))
+                return fail("view \"" + view.name + "\": " + *problem + " (rename it in the manifest)");
+            for (const auto& other : p.views)
+                if (other.name == view.name) return fail("two views are named \"" + view.name + "\"");
             auto cam = cameraFromJson(v.at("camera"));
             if (!cam) return fail("view \"" + view.name + "\": " + cam.error().message);
             view.camera = *cam;
@@ -161,12 +201,15 @@ Expected<model::Project> projectFromJson(const json& j) {
             if (v.contains("color") && !v["color"].is_null()) {
                 auto color = colorCorrectionFromJson(v["color"]);
                 if (!color) return fail("view \"" + view.name + "\": " + color.error().message);
+                if (!color->chartFile.empty())
+                    if (auto st = checkInsideProject(color->chartFile, "view \"" + view.name + "\": the chart photo"); !st)
+                        return std::unexpected(st.error());
                 view.color = *color;
             }
             p.views.push_back(view);
         }
         for (const auto& ph : j.at("photos")) {
-            auto photo = photoFromJson(ph, p.views.size());
+            auto photo = photoFromJson(ph, p.schemaVersion, p.views);
             if (!photo) return std::unexpected(photo.error());
             p.photos.push_back(*photo);
         }
@@ -229,13 +272,20 @@ json projectToJson(const model::Project& p) {
     }
     json photos = json::array();
     for (const auto& ph : p.photos) {
-        json light = nullptr;
-        if (ph.light) light = {ph.light->x(), ph.light->y(), ph.light->z()};
+        json light = nullptr, lightLp = nullptr, highlights = json::array();
+        if (ph.lightLp) {
+            lightLp = {ph.lightLp->x(), ph.lightLp->y(), ph.lightLp->z()};
+            const Eigen::Vector3d world = *model::worldLight(p, ph);
+            light = {world.x(), world.y(), world.z()};
+        }
+        for (const auto& h : ph.highlights) highlights.push_back(h ? json{h->x(), h->y()} : json(nullptr));
         photos.push_back({{"id", ph.id},
                           {"file", ph.file},
                           {"original", ph.originalName},
                           {"view", ph.view},
+                          {"light_lp", lightLp},
                           {"light", light},
+                          {"light_highlights", highlights},
                           {"light_source", model::lightSourceName(ph.lightSource)},
                           {"light_status", model::lightStatusName(ph.lightStatus)},
                           {"light_confidence", ph.lightConfidence},
@@ -295,5 +345,72 @@ Status saveProject(const fs::path& folder, const model::Project& p) {
 }
 
 fs::path cacheFolder(const fs::path& projectFolder) { return projectFolder / "cache"; }
+
+namespace {
+
+// The path as the file system will resolve it: absolute, symbolic links of its existing part
+// followed, "." and ".." folded.
+fs::path resolved(const fs::path& p) {
+    std::error_code ec;
+    fs::path r = fs::weakly_canonical(fs::absolute(p, ec), ec);
+    return ec ? fs::absolute(p).lexically_normal() : r;
+}
+
+bool within(const fs::path& path, const fs::path& folder) {
+    const fs::path rel = path.lexically_relative(folder);
+    return !rel.empty() && *rel.begin() != "..";
+}
+
+// The project's own file or folder that `rel` (a path relative to the project folder) falls in,
+// as words for the message; empty when it is none.
+std::string ownPart(const fs::path& rel) {
+    if (rel == ".") return "the project folder itself";
+    const std::string first = rel.begin()->string();
+    if (first == kManifestName || first.starts_with(std::string(".") + kManifestName)) return "its manifest";
+    if (first == kLockName || first.starts_with(std::string(".") + kLockName)) return "its lock file";
+    for (const char* folder : {"mesh", "photos", "charts", "cache"})
+        if (first == folder) return std::string("its ") + folder + "/ folder";
+    return "";
+}
+
+// Whether an existing file is a hard link to one of the project's own files.
+bool hardLinkedIntoProject(const fs::path& output, const fs::path& project) {
+    std::error_code ec;
+    if (!fs::is_regular_file(output, ec) || fs::hard_link_count(output, ec) < 2 || ec) return false;
+    for (auto it = fs::recursive_directory_iterator(project, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
+        const fs::path rel = it->path().lexically_relative(project);
+        if (!ownPart(rel).empty() && it->is_regular_file(ec) && fs::equivalent(it->path(), output, ec)) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+Status checkOutputPath(const fs::path& projectFolder, const fs::path& output, const std::string& option,
+                       const fs::path& allowed) {
+    if (output.empty()) return {};
+    const fs::path project = resolved(projectFolder);
+    const fs::path out = resolved(output);
+    const std::string refused = option + ": " + output.string() + " would write over ";
+    const std::string where = "; write it outside the project's manifest, mesh/, photos/, charts/ and cache/";
+    if (hardLinkedIntoProject(out, project)) return fail(refused + "a file of the project (a hard link to it)" + where);
+    if (!within(out, project) && out != project) return {};
+    if (!allowed.empty() && (out == resolved(allowed) || within(out, resolved(allowed)))) return {};
+    const std::string part = ownPart(out == project ? fs::path(".") : out.lexically_relative(project));
+    if (part.empty()) return {};
+    return fail(refused + part + " of " + projectFolder.string() + where);
+}
+
+Status checkDistinctOutputs(const std::vector<std::pair<std::string, fs::path>>& outputs) {
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+        for (std::size_t k = i + 1; k < outputs.size(); ++k) {
+            if (outputs[i].second.empty() || outputs[k].second.empty()) continue;
+            if (resolved(outputs[i].second) == resolved(outputs[k].second))
+                return fail(outputs[i].first + " and " + outputs[k].first + " name the same file, " +
+                            outputs[k].second.string() + "; give each its own");
+        }
+    return {};
+}
 
 }  // namespace relume::io

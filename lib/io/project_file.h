@@ -3,9 +3,14 @@
 //   project.json          the manifest (schema below, versioned by "schema")
 //   mesh/                 a copy of the user's mesh, never modified
 //   photos/               copies of the original photos, never modified
+//   charts/               copies of separate colour-chart photos
 //   cache/                derived data (samples, fits) that can always be rebuilt
+//   project.lock          who writes the project now (io/project_lock.h)
 // Saving writes project.json atomically; opening a manifest from a newer schema fails.
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "base/error.h"
@@ -33,5 +38,20 @@ Expected<model::Project> loadProject(const std::filesystem::path& folder);
 Status saveProject(const std::filesystem::path& folder, const model::Project& p);
 
 std::filesystem::path cacheFolder(const std::filesystem::path& projectFolder);
+
+// The lock file that says which process writes the project (io/project_lock.h).
+constexpr const char* kLockName = "project.lock";
+
+// Refuses an output path that a command would write (a file, or a folder it writes into) when it
+// lands on the project's own files: the project folder itself, the manifest (and its temporary
+// copies), the lock, mesh/, photos/, charts/ or cache/, also through symbolic or hard links. Other
+// paths inside the project folder are the user's own. `allowed`: a folder inside the project the
+// command writes by default (cache/validation for error maps), where it may also be asked to.
+// `option` names the output in the message ("--ply").
+Status checkOutputPath(const std::filesystem::path& projectFolder, const std::filesystem::path& output,
+                       const std::string& option, const std::filesystem::path& allowed = {});
+// Refuses two outputs of one command that resolve to the same path: {option, path} pairs, empty
+// paths ignored.
+Status checkDistinctOutputs(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs);
 
 }  // namespace relume::io

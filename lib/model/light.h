@@ -10,9 +10,14 @@
 
 namespace relume::model {
 
-// Checks that a direction is finite and not (nearly) zero, and normalises it. Non-unit inputs
+// Checks that a direction is finite and not (nearly) zero, and normalises it without overflow
+// (1e200 or 1e-200 components are fine); the result is unit length to 1e-9. Non-unit inputs
 // are accepted (many real .lp files are 0.8–1.06 long); the caller may report the length.
 Expected<Eigen::Vector3d> normalizedDirection(const Eigen::Vector3d& d);
+
+// OpenCV camera frame (x right, y down, z forward) ↔ lp frame (x right, y up, z towards the
+// camera): (x, y, z) ↦ (x, −y, −z), its own inverse.
+Eigen::Vector3d cameraToLp(const Eigen::Vector3d& cv);
 
 Eigen::Vector3d lpToWorld(const Eigen::Vector3d& lp, const Camera& view);
 Eigen::Vector3d worldToLp(const Eigen::Vector3d& world, const Camera& view);

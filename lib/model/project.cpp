@@ -1,11 +1,36 @@
 #include "model/project.h"
 
+#include <algorithm>
+#include <cctype>
+
+#include "model/light.h"
+
 namespace relume::model {
 
 const Photo* Project::findPhoto(int id) const {
     for (const auto& p : photos)
         if (p.id == id) return &p;
     return nullptr;
+}
+
+std::optional<Eigen::Vector3d> worldLight(const Project& project, const Photo& photo) {
+    if (!photo.lightLp || photo.view < 0 || static_cast<std::size_t>(photo.view) >= project.views.size())
+        return std::nullopt;
+    return lpToWorld(*photo.lightLp, project.views[photo.view].camera);
+}
+
+std::optional<std::string> viewNameProblem(std::string_view name) {
+    if (name.empty()) return "a view name cannot be empty";
+    if (std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); }))
+        return "a view name cannot be a number (numbers address views by index)";
+    if (name == "." || name == "..") return "a view name cannot be \".\" or \"..\"";
+    if (name.size() > 100) return "a view name can have at most 100 bytes";
+    if (name.front() == ' ' || name.back() == ' ') return "a view name cannot begin or end with a space";
+    for (unsigned char c : name) {
+        if (c == '/' || c == '\\') return "a view name is a name, not a path: it cannot hold / or \\";
+        if (c < 0x20 || c == 0x7f) return "a view name cannot hold control characters";
+    }
+    return std::nullopt;
 }
 
 const char* roleName(PhotoRole r) {

@@ -1,6 +1,7 @@
 #pragma once
 // The project of record: what the manifest (project.json) stores. Plain values; reading and
-// writing live in io/project_file.h. Lights are world-frame unit vectors (see light.h).
+// writing live in io/project_file.h. A photo's light is kept as it was measured, in its view's
+// camera frame (light.h); its world direction follows the view's current pose (worldLight).
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -37,12 +38,25 @@ struct View {
 inline constexpr std::string_view kPoseNotAligned = "pose not aligned";
 inline bool poseAligned(const View& v) { return v.cameraSource.find(kPoseNotAligned) == std::string::npos; }
 
+// A view's name is a name, never a path: it becomes a file name (cache/coverage/<view>.png). The
+// reason a name cannot be one (empty, a number, a path separator, a control character, "." or
+// "..", leading or trailing spaces, over 100 bytes), or nullopt when it is fine.
+std::optional<std::string> viewNameProblem(std::string_view name);
+
 struct Photo {
     int id = 0;                // stable, never reused within a project
     std::string file;          // relative to the project folder, e.g. "photos/0003_img.jpg"
     std::string originalName;  // base name as given by the user (matches .lp entries)
     int view = 0;              // index into Project::views
-    std::optional<Eigen::Vector3d> light;  // world frame, unit; absent until known
+    // The light in the view's camera frame, RTI convention (model/light.h: x right, y up, z towards
+    // the camera), unit; absent until known. Kept in that frame because that is where the sphere,
+    // `--light` and `.lp` measure it: when the view's pose changes (align, a camera import) the
+    // world direction turns with the camera (worldLight).
+    std::optional<Eigen::Vector3d> lightLp;
+    // Sphere lights: the highlight found on each of the view's spheres (pixels; absent where that
+    // sphere showed none), so that the direction can be computed again when the view's intrinsics
+    // change (a focal from PnP or the MI refinement). Empty for other sources.
+    std::vector<std::optional<Eigen::Vector2d>> highlights;
     LightSource lightSource = LightSource::None;
     LightStatus lightStatus = LightStatus::Ok;
     double lightConfidence = 1.0;  // 0..1 for sphere detections; 1 for given lights
@@ -91,7 +105,9 @@ struct Settings {
 };
 
 struct Project {
-    static constexpr int kSchemaVersion = 1;
+    // 2: lights in the view's frame ("light_lp"); 1 kept world lights ("light"), read in the
+    // view's frame at its pose when opened.
+    static constexpr int kSchemaVersion = 2;
     int schemaVersion = kSchemaVersion;
     std::string name;
     std::string meshFile;          // relative to the project folder, e.g. "mesh/bunny.ply"
@@ -113,6 +129,8 @@ const char* lightStatusName(LightStatus s);  // "ok" | "doubtful" | "failed"
 std::optional<LightSource> parseLightSource(std::string_view s);
 std::optional<LightStatus> parseLightStatus(std::string_view s);
 // A light that may enter the fit: known, and not a doubtful or failed detection.
-inline bool hasUsableLight(const Photo& p) { return p.light && p.lightStatus == LightStatus::Ok; }
+inline bool hasUsableLight(const Photo& p) { return p.lightLp && p.lightStatus == LightStatus::Ok; }
+// The photo's light in the world frame (unit, towards the light) at its view's current pose.
+std::optional<Eigen::Vector3d> worldLight(const Project& project, const Photo& photo);
 
 }  // namespace relume::model

@@ -37,14 +37,15 @@ Expected<ColorReport> calibrateFromImage(const cv::Mat& photo, const fs::path& c
     return ColorReport{chartPhoto, std::move(*chart), std::move(*fit)};
 }
 
-void applyColorCorrection(cv::Mat& linearRgb, const model::ColorCorrection& correction, cv::Mat* outOfRange) {
+void applyColorCorrection(cv::Mat& linearRgb, const model::ColorCorrection& correction, cv::Mat* outOfRange,
+                          float limit) {
     if (outOfRange) *outOfRange = cv::Mat(linearRgb.size(), CV_8U, cv::Scalar(0));
     for (int y = 0; y < linearRgb.rows; ++y) {
         auto* px = linearRgb.ptr<cv::Vec3f>(y);
         auto* flag = outOfRange ? outOfRange->ptr<std::uint8_t>(y) : nullptr;
         for (int x = 0; x < linearRgb.cols; ++x) {
             const Eigen::Vector3f c = correction.apply(Eigen::Vector3f(px[x][0], px[x][1], px[x][2]));
-            if (flag && (c.maxCoeff() >= 1.0f || c.minCoeff() < 0.0f)) flag[x] = 255;
+            if (flag && (c.maxCoeff() >= limit || c.minCoeff() < 0.0f)) flag[x] = 255;
             for (int ch = 0; ch < 3; ++ch) px[x][ch] = std::clamp(c[ch], 0.0f, 1.0f);
         }
     }

@@ -45,8 +45,9 @@ Expected<ColorReport> calibrateFromImage(const cv::Mat& photo, const std::filesy
 // a small square of the reference colour in its middle, to compare by eye.
 cv::Mat chartComparisonImage(const cv::Mat& photo, const calib::ChartMeasurement& chart, const calib::ColorFit& fit);
 
-// Applies the correction to a linear RGB image in place. Pixels that leave [0, 1) in any channel
-// are clamped, and marked in `outOfRange` (CV_8U, 255) when given.
-void applyColorCorrection(cv::Mat& linearRgb, const model::ColorCorrection& correction, cv::Mat* outOfRange = nullptr);
+// Applies the correction to a linear RGB image in place, clamped to [0, 1] (as it is shown).
+// Pixels that leave [0, limit) in any channel are marked in `outOfRange` (CV_8U, 255) when given.
+void applyColorCorrection(cv::Mat& linearRgb, const model::ColorCorrection& correction, cv::Mat* outOfRange = nullptr,
+                          float limit = 1.0f);
 
 }  // namespace relume::pipeline

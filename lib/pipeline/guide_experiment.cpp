@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <numbers>
 #include <numeric>
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -38,6 +41,10 @@ Expected<Dome> writeDome(const fs::path& folder, const GuideExperimentSpec& spec
     a.controlLights = spec.controlLights;
     a.chromeSphere = false;
     a.seed = spec.seed;
+    if (spec.lamp == GuideExperimentSpec::Lamp::HandHeld) {  // where a hand can hold the lamp
+        a.minElevationDeg = spec.minElevationDeg;
+        a.maxElevationDeg = 90;
+    }
     auto files = synth::writeAcquisition(folder / "dome", *spec.mesh, *spec.material, a, job);
     if (!files) return std::unexpected(files.error());
     auto lp = io::readLp(files->lights);
@@ -104,6 +111,13 @@ Expected<double> controlPsnr(Run& run, const Job& job) {
     return v->meanPsnrSrgb;
 }
 
+// Whether the curves are measured at this photo count.
+bool measuredAt(const GuideExperimentSpec& spec, int photos) {
+    if (photos < spec.startLights) return false;
+    return spec.checkpoints.empty() ||
+           std::find(spec.checkpoints.begin(), spec.checkpoints.end(), photos) != spec.checkpoints.end();
+}
+
 // The curve of a fixed order (its first startLights photos, then one at a time).
 Expected<GuideCurve> runOrder(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
                               const std::vector<int>& order, std::string name, const Job& job) {
@@ -113,7 +127,7 @@ Expected<GuideCurve> runOrder(const fs::path& folder, const Dome& d, const Guide
     for (int k = 0; k < spec.maxPhotos; ++k) {
         job.checkCancelled();
         if (auto st = addPhoto(*run, d, order[k], job); !st) return std::unexpected(st.error());
-        if (k + 1 < spec.startLights) continue;
+        if (!measuredAt(spec, k + 1)) continue;
         auto psnr = controlPsnr(*run, job);
         if (!psnr) return std::unexpected(psnr.error());
         c.psnr.push_back(*psnr);
@@ -121,10 +135,20 @@ Expected<GuideCurve> runOrder(const fs::path& folder, const Dome& d, const Guide
     return c;
 }
 
-// A suggested order: from the start set, each next photo the best-ranked remaining dome light.
-Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
-                                  const suggest::SuggestOptions& options, std::string name,
-                                  const std::vector<int>& start, const Job& job) {
+// `direction` turned by `degrees` about a random axis perpendicular to it.
+Eigen::Vector3d turnedAtRandom(const Eigen::Vector3d& direction, double degrees, std::mt19937& rng) {
+    std::uniform_real_distribution<double> uniform(0.0, 2.0 * std::numbers::pi);
+    Eigen::Vector3d a = direction.unitOrthogonal();
+    const Eigen::Vector3d axis = Eigen::AngleAxisd(uniform(rng), direction) * a;
+    return Eigen::AngleAxisd(degrees * std::numbers::pi / 180.0, axis) * direction;
+}
+
+// A guided order: from the start set, each next photo the unused dome light `choose` names, with
+// the run's samples up to date.
+using ChooseNext = std::function<Expected<int>(Run& run, const std::vector<bool>& used)>;
+Expected<GuideCurve> runGuided(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
+                               const std::vector<int>& start, std::string name, const ChooseNext& choose,
+                               const Job& job) {
     auto run = startRun(folder, d, job);
     if (!run) return std::unexpected(run.error());
     std::vector<bool> used(d.lights.size(), false);
@@ -135,20 +159,57 @@ Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const G
     GuideCurve c{std::move(name), {}};
     for (int k = spec.startLights;; ++k) {
         job.checkCancelled();
-        auto psnr = controlPsnr(*run, job);  // also brings the samples up to date
-        if (!psnr) return std::unexpected(psnr.error());
-        c.psnr.push_back(*psnr);
+        if (measuredAt(spec, k)) {
+            auto psnr = controlPsnr(*run, job);
+            if (!psnr) return std::unexpected(psnr.error());
+            c.psnr.push_back(*psnr);
+        }
         if (k == spec.maxPhotos) break;
+        if (auto s = run->session->updateSamples(job); !s) return std::unexpected(s.error());
+        auto next = choose(*run, used);
+        if (!next) return std::unexpected(next.error());
+        used[*next] = true;
+        if (auto st = addPhoto(*run, d, *next, job); !st) return std::unexpected(st.error());
+    }
+    return c;
+}
+
+// The paper's loop with a hand-held lamp: each next photo where a free suggestion (relume
+// suggest without candidates, its defaults) sends the lamp: the unused dense direction nearest
+// to the suggestion turned spec.handErrorDeg at random. offsets: suggestion to lamp, degrees.
+Expected<GuideCurve> runHandHeld(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
+                                 const std::vector<int>& start, std::vector<double>& offsets, const Job& job) {
+    std::mt19937 rng(spec.seed * 7919 + 17);
+    suggest::SuggestOptions options = spec.suggest;
+    options.minElevationDeg = spec.minElevationDeg;
+    options.measure = suggest::SuggestMeasure::Coverage;  // relume suggest's default without candidates
+    const ChooseNext lamp = [&](Run& run, const std::vector<bool>& used) -> Expected<int> {
+        auto ranked = suggest::suggestLights(run.session->mesh(), run.session->store(), d.view, options, std::nullopt, job);
+        if (!ranked) return std::unexpected(ranked.error());
+        const Eigen::Vector3d wanted = ranked->ranked.front().light.world;
+        const Eigen::Vector3d aimed = turnedAtRandom(wanted, spec.handErrorDeg, rng);
+        int next = -1;
+        for (int i = 0; i < static_cast<int>(d.lights.size()); ++i)
+            if (!used[i] && (next < 0 || d.lights[i].dot(aimed) > d.lights[next].dot(aimed))) next = i;
+        offsets.push_back(std::acos(std::clamp(d.lights[next].dot(wanted), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+        return next;
+    };
+    return runGuided(folder, d, spec, start, "hand-held", lamp, job);
+}
+
+// A suggested order: from the start set, each next photo the best-ranked remaining dome light.
+Expected<GuideCurve> runSuggested(const fs::path& folder, const Dome& d, const GuideExperimentSpec& spec,
+                                  const suggest::SuggestOptions& options, std::string name,
+                                  const std::vector<int>& start, const Job& job) {
+    const ChooseNext best = [&](Run& run, const std::vector<bool>& used) -> Expected<int> {
         std::vector<suggest::Candidate> candidates;
         for (std::size_t i = 0; i < d.lights.size(); ++i)
             if (!used[i]) candidates.push_back({d.lights[i], d.photos[i].filename().string(), static_cast<int>(i)});
-        auto ranked = suggest::suggestLights(run->session->mesh(), run->session->store(), d.view, options, candidates, job);
+        auto ranked = suggest::suggestLights(run.session->mesh(), run.session->store(), d.view, options, candidates, job);
         if (!ranked) return std::unexpected(ranked.error());
-        const int next = ranked->ranked.front().light.index;
-        used[next] = true;
-        if (auto st = addPhoto(*run, d, next, job); !st) return std::unexpected(st.error());
-    }
-    return c;
+        return ranked->ranked.front().light.index;
+    };
+    return runGuided(folder, d, spec, start, std::move(name), best, job);
 }
 
 int withinHalfDb(const GuideCurve& c, const std::vector<int>& photos, double target) {
@@ -181,7 +242,10 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     if (!dome) return std::unexpected(dome.error());
     GuideResult r;
     r.name = spec.name;
-    for (int n = spec.startLights; n <= spec.maxPhotos; ++n) r.photos.push_back(n);
+    const bool hand = spec.lamp == GuideExperimentSpec::Lamp::HandHeld;
+    r.lamp = hand ? "hand-held" : "dome";
+    for (int n = spec.startLights; n <= spec.maxPhotos; ++n)
+        if (measuredAt(spec, n)) r.photos.push_back(n);
 
     // The same start for every order: the light nearest the view axis, then farthest-point.
     int axis = 0;
@@ -189,20 +253,32 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     for (int i = 1; i < static_cast<int>(dome->lights.size()); ++i)
         if (dome->lights[i].dot(towardsCamera) > dome->lights[axis].dot(towardsCamera)) axis = i;
     const std::vector<int> start = uniformOrder(dome->lights, {axis}, spec.startLights);
-    const int total = 3 + spec.randomOrders + 1;
+    const int total = (hand ? 2 : 3) + spec.randomOrders + 1;
     int done = 0;
     auto progress = [&](const std::string& what) { job.report(static_cast<double>(done++) / total, what); };
 
-    progress("suggested order");
-    auto suggested = runSuggested(folder / "suggested.relume", *dome, spec, spec.suggest, "suggested", start, job);
-    if (!suggested) return std::unexpected(suggested.error());
-    r.curves.push_back(std::move(*suggested));
-    progress("suggested order, the paper's measure");
-    suggest::SuggestOptions paper = spec.suggest;
-    paper.measure = suggest::SuggestMeasure::Reflection;
-    auto reflection = runSuggested(folder / "reflection.relume", *dome, spec, paper, "suggested reflection", start, job);
-    if (!reflection) return std::unexpected(reflection.error());
-    r.curves.push_back(std::move(*reflection));
+    if (hand) {
+        progress("hand-held lamp, free suggestions");
+        std::vector<double> offsets;
+        auto guided = runHandHeld(folder / "hand-held.relume", *dome, spec, start, offsets, job);
+        if (!guided) return std::unexpected(guided.error());
+        r.curves.push_back(std::move(*guided));
+        if (!offsets.empty()) {
+            std::sort(offsets.begin(), offsets.end());
+            r.medianLampOffsetDeg = offsets[offsets.size() / 2];
+        }
+    } else {
+        progress("suggested order");
+        auto suggested = runSuggested(folder / "suggested.relume", *dome, spec, spec.suggest, "suggested", start, job);
+        if (!suggested) return std::unexpected(suggested.error());
+        r.curves.push_back(std::move(*suggested));
+        progress("suggested order, the paper's measure");
+        suggest::SuggestOptions paper = spec.suggest;
+        paper.measure = suggest::SuggestMeasure::Reflection;
+        auto reflection = runSuggested(folder / "reflection.relume", *dome, spec, paper, "suggested reflection", start, job);
+        if (!reflection) return std::unexpected(reflection.error());
+        r.curves.push_back(std::move(*reflection));
+    }
 
     std::vector<int> rest;
     for (int i = 0; i < static_cast<int>(dome->lights.size()); ++i)
@@ -236,6 +312,10 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     if (!uniform) return std::unexpected(uniform.error());
     r.curves.push_back(std::move(*uniform));
 
+    if (!spec.allLights) {
+        job.report(1.0, "guide experiment");
+        return r;
+    }
     progress("every dome light");
     auto all = startRun(folder / "all.relume", *dome, job);
     if (!all) return std::unexpected(all.error());
@@ -245,7 +325,7 @@ Expected<GuideResult> runGuideExperiment(const fs::path& folder, const GuideExpe
     auto psnr = controlPsnr(*all, job);
     if (!psnr) return std::unexpected(psnr.error());
     r.allLightsPsnr = *psnr;
-    r.suggestedWithinHalfDb = withinHalfDb(r.curve("suggested"), r.photos, r.allLightsPsnr);
+    r.suggestedWithinHalfDb = withinHalfDb(r.curve(hand ? "hand-held" : "suggested"), r.photos, r.allLightsPsnr);
     r.reflectionWithinHalfDb = withinHalfDb(r.curve("suggested reflection"), r.photos, r.allLightsPsnr);
     r.medianRandomWithinHalfDb = withinHalfDb(r.curve("random median"), r.photos, r.allLightsPsnr);
     r.uniformWithinHalfDb = withinHalfDb(r.curve("uniform"), r.photos, r.allLightsPsnr);

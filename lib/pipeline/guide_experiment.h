@@ -7,6 +7,13 @@
 // subset). After each photo the project is refitted
 // and the control PSNR (sRGB) measured. The real pipeline throughout: photos on disk, a project,
 // projection, fit, validation.
+//
+// With a hand-held lamp (GuideExperimentSpec::Lamp::HandHeld, the paper's loop on site) the "dome"
+// is a dense set of the directions a lamp can reach (the camera's side, above minElevationDeg, as
+// are the control lights), and the guided order takes free suggestions (relume suggest without
+// candidates, the coverage measure): the lamp lands at the dense direction nearest the suggestion
+// turned handErrorDeg in a random direction, as a hand holds it. Random and uniform orders draw
+// from the same dense set.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -28,20 +35,30 @@ struct GuideExperimentSpec {
     unsigned seed = 1;
     suggest::SuggestOptions suggest;  // the "suggested" order's; "suggested reflection" is the same
                                       // with SuggestMeasure::Reflection (METHOD.md's scoring)
+    enum class Lamp { Dome, HandHeld } lamp = Lamp::Dome;
+    // Hand-held: domeLights is the dense set's size; its lights, the control lights and the
+    // suggestions' reach lie between minElevationDeg and 90° in the view's frame.
+    double minElevationDeg = 10, handErrorDeg = 3;
+    std::vector<int> checkpoints;  // photo counts at which the curves are measured; empty: every count
+    bool allLights = true;         // also fit every dome light (GuideResult::allLightsPsnr; 0 without)
 };
 
 struct GuideCurve {
-    std::string order;          // "suggested", "suggested reflection", "random 1" …, "random median", "uniform"
+    std::string order;          // "suggested", "suggested reflection" (hand-held: "hand-held"), "random 1" …,
+                                // "random median", "uniform"
     std::vector<double> psnr;   // psnr[k]: control PSNR with startLights + k photos
 };
 
 struct GuideResult {
     std::string name;
+    std::string lamp = "dome";      // "dome" | "hand-held"
     std::vector<int> photos;        // the photo counts of the curves
     std::vector<GuideCurve> curves;  // suggested, suggested reflection, random 1..n, random median, uniform
     double allLightsPsnr = 0;        // every dome light
     // Fewest photos within 0.5 dB of allLightsPsnr (0: not within maxPhotos).
     int suggestedWithinHalfDb = 0, reflectionWithinHalfDb = 0, medianRandomWithinHalfDb = 0, uniformWithinHalfDb = 0;
+    // Hand-held: the median angle between a suggestion and where the lamp landed, degrees.
+    double medianLampOffsetDeg = 0;
     const GuideCurve& curve(const std::string& order) const;
     double psnrAt(const std::string& order, int photoCount) const;  // NaN outside the curve
 };

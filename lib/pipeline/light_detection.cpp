@@ -5,6 +5,7 @@
 
 #include "calib/highlight.h"
 #include "calib/sphere_light.h"
+#include "model/light.h"
 
 namespace relume::pipeline {
 
@@ -16,6 +17,7 @@ LightDetection detectLight(const cv::Mat& photo, const std::vector<model::Sphere
         return d;
     }
     const std::optional<model::Camera> intrinsics = options.orthographic ? std::nullopt : std::optional(camera);
+    d.highlights.assign(spheres.size(), std::nullopt);
     std::vector<Eigen::Vector3d> directions;
     std::vector<std::string> problems;
     bool doubtful = false;
@@ -32,6 +34,7 @@ LightDetection detectLight(const cv::Mat& photo, const std::vector<model::Sphere
             problems.push_back(which + h.message);
         }
         confidence = std::min(confidence, h.confidence);
+        d.highlights[i] = h.pixel;
         directions.push_back(calib::lightFromHighlight(h.pixel, spheres[i], intrinsics));
     }
     auto joined = [&] {
@@ -52,8 +55,8 @@ LightDetection detectLight(const cv::Mat& photo, const std::vector<model::Sphere
         problems.push_back(m.str());
         doubtful = true;
     }
-    // Camera frame → world frame.
-    d.light = (camera.R.transpose() * combined.direction).normalized();
+    // Kept in the camera's frame: the world direction follows the view's pose (model/project.h).
+    d.lightLp = model::cameraToLp(combined.direction).normalized();
     d.status = doubtful ? model::LightStatus::Doubtful : model::LightStatus::Ok;
     d.confidence = doubtful ? std::min(confidence, 0.5) : confidence;
     if (directions.size() < spheres.size()) problems.insert(problems.begin(), "used the spheres that showed a highlight");
@@ -68,9 +71,21 @@ std::vector<model::SphereOutline> mirrorBallsAmong(const std::vector<model::Sphe
     return out;
 }
 
+std::optional<Eigen::Vector3d> lightFromHighlights(const std::vector<std::optional<Eigen::Vector2d>>& highlights,
+                                                   const std::vector<model::SphereOutline>& spheres,
+                                                   const model::Camera& camera) {
+    if (highlights.size() != spheres.size()) return std::nullopt;
+    std::vector<Eigen::Vector3d> directions;
+    for (std::size_t i = 0; i < spheres.size(); ++i)
+        if (highlights[i]) directions.push_back(calib::lightFromHighlight(*highlights[i], spheres[i], camera));
+    if (directions.empty()) return std::nullopt;
+    return model::cameraToLp(calib::combineLights(directions).direction).normalized();
+}
+
 void applyDetection(model::Photo& photo, const LightDetection& d) {
     photo.lightSource = model::LightSource::Sphere;
-    photo.light = d.light;
+    photo.lightLp = d.lightLp;
+    photo.highlights = d.highlights;
     photo.lightStatus = d.status;
     photo.lightConfidence = d.confidence;
     photo.lightMessage = d.message;

@@ -16,12 +16,19 @@ struct LightDetectionOptions {
     bool orthographic = false;        // ignore the view's intrinsics (unknown or untrusted)
 };
 
-// photo: the decoded photo, linear RGB float. The direction is in the world frame.
+// photo: the decoded photo, linear RGB float. The direction is in the view's camera frame (lp).
 LightDetection detectLight(const cv::Mat& photo, const std::vector<model::SphereOutline>& spheres,
                            const model::Camera& camera, const LightDetectionOptions& options = {});
 
 // The found outlines that behave like chrome balls on this photo (not round matte objects).
 std::vector<model::SphereOutline> mirrorBallsAmong(const std::vector<model::SphereOutline>& found, const cv::Mat& photo);
+
+// The direction (lp frame) from highlights found earlier, with the view's current intrinsics: the
+// detection's arithmetic without the photo. Nullopt when no sphere has a highlight or the
+// highlights are not one per sphere.
+std::optional<Eigen::Vector3d> lightFromHighlights(const std::vector<std::optional<Eigen::Vector2d>>& highlights,
+                                                   const std::vector<model::SphereOutline>& spheres,
+                                                   const model::Camera& camera);
 
 // Copies a detection into the photo's light fields.
 void applyDetection(model::Photo& photo, const LightDetection& detection);

@@ -7,6 +7,8 @@ namespace relume::pipeline {
 
 Status exportModel(const Session& session, const fit::FitResult& fit, const std::filesystem::path& path,
                    ExportFormat format) {
+    if (auto st = session.checkOutput(path, format == ExportFormat::Ply ? "the PLY export" : "the glTF export"); !st)
+        return st;
     std::vector<std::uint8_t> state(fit.state.size());
     for (std::size_t i = 0; i < state.size(); ++i) state[i] = static_cast<std::uint8_t>(fit.state[i]);
     io::PlyModel data{session.mesh(), fit.model, fit.domain, fit.coefficients, state, fit.sampleCount,

@@ -24,6 +24,7 @@ struct HeldSample {
     model::BasisInput in;
     samples::Rgb16 rgb;
     bool unoccluded;  // no cast shadow (the photo's shadow map)
+    int exponent;     // the photo's range exponent (samples::PhotoSamples::rangeExponent)
 };
 
 // The scored vertices' samples, gathered once from the store, photo by photo (one shadow map
@@ -43,7 +44,8 @@ std::vector<std::vector<HeldSample>> gatherSamples(const Session& s, const std::
                 if (!photo.has(v)) continue;
                 out[i].push_back({static_cast<int>(p % folds), static_cast<int>(p),
                                   samples::basisInput(mesh, v, photo.cameraCenter(), photo.light()),
-                                  photo.rgb()[photo.indexOf(v)], shadow.unoccluded(mesh.positions[v], mesh.normals[v])});
+                                  photo.rgb()[photo.indexOf(v)], shadow.unoccluded(mesh.positions[v], mesh.normals[v]),
+                                  photo.rangeExponent()});
             }
         });
     }
@@ -79,7 +81,7 @@ void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vecto
     const bool perFold = info.learnedBasis;
     if (!perFold) evaluate(nullptr);
     for (std::size_t i = 0; i < samples.size(); ++i) {
-        samples::sampleInDomain(samples[i].rgb, d, y[i].data());
+        samples::sampleInDomain(samples[i].rgb, d, y[i].data(), samples[i].exponent);
         if (!trains(samples[i])) continue;
         if (!perFold) samples::addSampleToRow(all.data(), k, &phi[i * k], y[i].data(), +1.0);
         ++foldCount[samples[i].fold];
@@ -107,7 +109,7 @@ void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vecto
             if (fit.degree >= 0 && (info.fitsShadows || (samples[i].in.nl > 0 && samples[i].unoccluded)))
                 predicted = model::combine(m, fit.coefficients, &phi[i * k]);
             double measured[3];
-            samples::sampleInDomain(samples[i].rgb, model::FitDomain::Srgb, measured);
+            samples::sampleInDomain(samples[i].rgb, model::FitDomain::Srgb, measured, samples[i].exponent);
             for (int c = 0; c < 3; ++c) {
                 float p = std::clamp(predicted[c], 0.0f, 1.0f);
                 if (d == model::FitDomain::Linear) p = model::linearToSrgb(p);
@@ -133,7 +135,7 @@ std::vector<model::LearnedBasis> foldBases(model::ReflectanceModel m, model::Fit
         for (std::size_t v = 0; v < held.size(); ++v)
             for (const HeldSample& h : held[v]) {
                 if (h.fold == f) continue;
-                samples::sampleInDomain(h.rgb, domain, y);
+                samples::sampleInDomain(h.rgb, domain, y, h.exponent);
                 teaching[v].push_back({h.in.u, h.in.v, h.in.w,
                                        {static_cast<float>(y[0]), static_cast<float>(y[1]), static_cast<float>(y[2])}});
             }

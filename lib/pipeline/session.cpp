@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bump when the projection changes what it keeps, so that old caches are rebuilt.
-constexpr std::uint64_t kProjectionVersion = 3;
+constexpr std::uint64_t kProjectionVersion = 4;
 
 std::uint64_t meshFingerprint(const model::Mesh& m) {
     std::uint64_t h = samples::fingerprint(m.positions.data(), m.positions.size() * sizeof(model::Vec3f));
@@ -48,7 +48,7 @@ bool isFitCandidate(const model::Photo& p) {
 }
 
 Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFile,
-                                  const model::Settings& settings) {
+                                  const model::Settings& settings, const OpenOptions& options) {
     std::error_code ec;
     if (fs::exists(folder, ec) && !(fs::is_directory(folder, ec) && fs::is_empty(folder, ec)))
         return fail(folder.string() + " already exists; choose a new project name or remove it");
@@ -59,6 +59,12 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     if (ec) return fail(folder.string() + ": cannot create the project folder (" + ec.message() + ")");
     Session s;
     s.m_folder = folder;
+    if (auto lock = io::ProjectLock::acquire(folder, options.command, options.waitSeconds); lock) {
+        s.m_lock.emplace(std::move(*lock));
+    } else {
+        if (created) fs::remove_all(folder, ec);
+        return std::unexpected(lock.error());
+    }
     s.m_project.name = folder.stem().string();
     s.m_project.meshFile = "mesh/" + meshFile.filename().string();
     s.m_project.meshOriginalName = meshFile.filename().string();
@@ -78,13 +84,26 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     return s;
 }
 
-Expected<Session> Session::open(const fs::path& folder) {
-    auto project = io::loadProject(folder);
+Expected<Session> Session::open(const fs::path& folder, const OpenOptions& options) {
+    std::optional<io::ProjectLock> lock;
+    if (options.write) {
+        std::error_code ec;
+        if (!fs::is_regular_file(folder / io::kManifestName, ec))  // no lock file in what is no project
+            return std::unexpected(io::loadProject(folder).error());
+        auto taken = io::ProjectLock::acquire(folder, options.command, options.waitSeconds);
+        if (!taken) return std::unexpected(taken.error());
+        lock.emplace(std::move(*taken));
+        if (const auto& gone = lock->tookOverFrom())
+            log::warning(folder.string() + ": \"" + gone->command + "\" (pid " + std::to_string(gone->pid) +
+                         ") ended without finishing; its lock was taken over (what it had not saved is not in the project)");
+    }
+    auto project = io::loadProject(folder);  // read with the lock held: the latest manifest
     if (!project) return std::unexpected(project.error());
     auto loaded = io::loadMesh(folder / project->meshFile);
     if (!loaded) return fail("the project's mesh cannot be read: " + loaded.error().message);
     Session s;
     s.m_folder = folder;
+    s.m_lock = std::move(lock);
     s.m_project = std::move(*project);
     s.m_mesh = std::move(loaded->mesh);
     s.m_meshReport = loaded->report;
@@ -105,7 +124,15 @@ void Session::updateBasisFrame() {
     m_mesh.frameNormals = std::move(frame);
 }
 
-Status Session::save() { return io::saveProject(m_folder, m_project); }
+Status Session::save() {
+    if (!writable())
+        return fail(m_folder.string() + " was opened for reading; open it for writing to change it");
+    return io::saveProject(m_folder, m_project);
+}
+
+Status Session::checkOutput(const fs::path& output, const std::string& option, const fs::path& allowed) const {
+    return io::checkOutputPath(m_folder, output, option, allowed);
+}
 
 Expected<int> Session::resolveView(const std::string& v) const {
     const auto& views = m_project.views;
@@ -124,7 +151,7 @@ Expected<int> Session::resolveView(const std::string& v) const {
 
 Expected<int> Session::addView(const model::Camera& camera, std::string name) {
     if (name.empty()) name = "view" + std::to_string(m_project.views.size());
-    if (isNumber(name)) return fail("a view name cannot be a number (numbers address views by index)");
+    if (auto problem = model::viewNameProblem(name)) return fail(*problem + ": \"" + name + "\"");
     for (const auto& v : m_project.views)
         if (v.name == name) return fail("a view named \"" + name + "\" already exists");
     m_project.views.push_back({name, camera});
@@ -147,10 +174,18 @@ Status Session::setCamera(int view, const model::Camera& camera, std::string sou
     if (!(camera.fx > 0 && camera.fy > 0) || !camera.R.allFinite() || !camera.t.allFinite())
         return fail("the camera is not valid (focal must be positive, pose finite)");
     const model::View before = v;
+    const std::vector<model::Photo> photosBefore = m_project.photos;
     v.camera = camera;
     v.cameraSource = std::move(source);
+    // The photos' lights stay in the view's frame, so their world directions turn with the pose.
+    // A sphere light also depends on the intrinsics (the ray through its highlight): computed
+    // again from the highlights found, with the new ones.
+    for (auto& p : m_project.photos)
+        if (p.view == view && p.lightSource == model::LightSource::Sphere)
+            if (auto lp = lightFromHighlights(p.highlights, v.spheres, v.camera)) p.lightLp = *lp;
     if (auto st = save(); !st) {
         v = before;
+        m_project.photos = photosBefore;
         return st;
     }
     dropSamplesOfView(view);
@@ -180,11 +215,11 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         lp = std::move(*read);
         for (const auto& n : lp->notes) result.notes.push_back(lights.lpFile->filename().string() + ": " + n);
     }
-    std::optional<Eigen::Vector3d> fixedWorld;
+    std::optional<Eigen::Vector3d> fixedLp;
     if (lights.fixed) {
         auto d = model::normalizedDirection(*lights.fixed);
         if (!d) return fail("--light: " + d.error().message);
-        fixedWorld = model::lpToWorld(*d, camera);
+        fixedLp = *d;
     }
     const bool fromSphere = !lights.fixed && !lights.lpFile;
     std::vector<model::SphereOutline> spheres = m_project.views[view].spheres;
@@ -211,8 +246,8 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         p.file = "photos/" + std::string(prefix) + p.originalName;
         p.view = view;
         p.role = role;
-        if (fixedWorld) {
-            p.light = fixedWorld;
+        if (fixedLp) {
+            p.lightLp = fixedLp;
             p.lightSource = model::LightSource::Manual;
         }
         if (lp) {
@@ -220,7 +255,7 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
             if (!e)
                 return fail(f.string() + ": not listed in " + lights.lpFile->string() +
                             " (each photo needs a line `" + p.originalName + " x y z`)");
-            p.light = model::lpToWorld(e->light, camera);
+            p.lightLp = e->light;
             p.lightSource = model::LightSource::LpFile;
         }
         if (fromSphere) {
@@ -312,6 +347,7 @@ samples::ProjectionOptions Session::projectionOptions(int view) const {
     }
     if (v.color) {
         o.color = *v.color;
+        o.rangeExponent = samples::rangeExponentFor(*v.color, o.saturation);
         if (v.color->maskChart) {
             if (o.mask.empty()) o.mask = cv::Mat(v.camera.height, v.camera.width, CV_8U, cv::Scalar(0));
             std::vector<cv::Point> chart;
@@ -326,9 +362,10 @@ samples::ProjectionOptions Session::projectionOptions(int view) const {
 std::uint64_t Session::cacheKey(const model::Photo& p) const {
     std::ostringstream key;
     key.precision(17);
+    const Eigen::Vector3d light = *model::worldLight(m_project, p);
     key << kProjectionVersion << '|' << m_meshFingerprint << '|' << p.file << '|'
-        << io::cameraToJson(m_project.views[p.view].camera).dump() << '|' << p.light->x() << ','
-        << p.light->y() << ',' << p.light->z() << '|' << m_project.settings.saturation << '|'
+        << io::cameraToJson(m_project.views[p.view].camera).dump() << '|' << light.x() << ','
+        << light.y() << ',' << light.z() << '|' << m_project.settings.saturation << '|'
         << m_project.settings.depthMapSize << '|' << model::modelInfo(m_project.settings.model).fitsShadows;
     for (const auto& sphere : m_project.views[p.view].spheres) key << '|' << io::sphereToJson(sphere).dump();
     if (const auto& color = m_project.views[p.view].color) key << '|' << io::colorCorrectionToJson(*color).dump();
@@ -346,43 +383,71 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
                                                     bool* fromCache, bool* onGpu) {
     if (onGpu) *onGpu = false;
     const std::uint64_t key = cacheKey(p);
-    if (auto cached = samples::readSampleCache(cachePath(p), key, m_mesh.vertexCount())) {
+    samples::ProjectionStats counts;
+    if (auto cached = samples::readSampleCache(cachePath(p), key, m_mesh.vertexCount(), &counts)) {
         *fromCache = true;
+        m_sampleCounts[p.id] = counts;
         return std::move(*cached);
     }
     *fromCache = false;
     auto image = io::loadLinearImage(photoPath(p));
     if (!image) return std::unexpected(image.error());
     const auto& camera = m_project.views[p.view].camera;
+    const Eigen::Vector3d light = *model::worldLight(m_project, p);
     Expected<samples::PhotoSamples> projected = std::unexpected(Error{"not projected"});
     if (m_gpuProjector) {
-        projected = m_gpuProjector->project(m_mesh, camera, *p.light, image->rgb, p.id, projectionOptions(p.view), job);
+        projected = m_gpuProjector->project(m_mesh, camera, light, image->rgb, p.id, projectionOptions(p.view), job, &counts);
         if (!projected) log::warning(photoPath(p).string() + ": projected on the CPU (" + projected.error().message + ")");
         else if (onGpu) *onGpu = true;
     }
     if (!projected)
-        projected = samples::projectPhoto(m_mesh, camera, *p.light, image->rgb, p.id, projectionOptions(p.view), job);
+        projected = samples::projectPhoto(m_mesh, camera, light, image->rgb, p.id, projectionOptions(p.view), job,
+                                          &counts);
     if (!projected) return fail(photoPath(p).string() + ": " + projected.error().message);
-    if (auto st = samples::writeSampleCache(cachePath(p), *projected, key); !st)
+    m_sampleCounts[p.id] = counts;
+    if (auto st = samples::writeSampleCache(cachePath(p), *projected, key, counts); !st)
         log::warning("the sample cache could not be written (" + st.error().message +
                      "); results are correct but will be recomputed next time");
     return projected;
 }
 
+Status Session::requireAligned(int view) const {
+    if (viewAligned(view)) return {};
+    const std::string& name = m_project.views.at(view).name;
+    return fail("view \"" + name + "\" is not aligned yet: its camera's pose is a placeholder made from a photo; place it "
+                "with `relume align --view " + name + " --points PAIRS.json` (or import its camera)");
+}
+
 Expected<FitSummary> Session::updateSamples(const Job& job) {
     FitSummary summary;
+    const auto feeds = [&](const model::Photo& p) { return isFitCandidate(p) && viewAligned(p.view); };
     // Drop samples of photos that are no longer fit photos.
     std::vector<int> stale;
     for (const auto& ps : m_store.photos()) {
         const model::Photo* p = m_project.findPhoto(ps.photoId());
-        if (!p || !isFitCandidate(*p)) stale.push_back(ps.photoId());
+        if (!p || !feeds(*p)) stale.push_back(ps.photoId());
     }
     for (int id : stale) m_store.remove(id);
     if (!stale.empty()) m_momentsValid = false;
 
     std::vector<std::size_t> todo;
-    for (std::size_t i = 0; i < m_project.photos.size(); ++i)
-        if (isFitCandidate(m_project.photos[i])) todo.push_back(i);
+    std::vector<std::size_t> unaligned(m_project.views.size(), 0);
+    for (std::size_t i = 0; i < m_project.photos.size(); ++i) {
+        const model::Photo& p = m_project.photos[i];
+        if (feeds(p)) todo.push_back(i);
+        else if (isFitCandidate(p)) ++unaligned[p.view];
+    }
+    for (std::size_t v = 0; v < unaligned.size(); ++v) {
+        if (!unaligned[v]) continue;
+        summary.photosUnaligned += unaligned[v];
+        summary.notes.push_back(requireAligned(static_cast<int>(v)).error().message + "; its " +
+                                std::to_string(unaligned[v]) + " fit photo(s) are left out until then");
+    }
+    if (todo.empty() && summary.photosUnaligned > 0) {
+        std::string all;
+        for (const auto& n : summary.notes) all += (all.empty() ? "" : "; ") + n;
+        return fail("no fit photo can be used: " + all);
+    }
     bool statusChanged = false;
     for (std::size_t k = 0; k < todo.size(); ++k) {
         job.checkCancelled();
@@ -415,9 +480,11 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         m_store.add(std::move(*s));
         m_momentsValid = false;
     }
-    if (statusChanged)
+    if (statusChanged && writable())  // a reader keeps what it learnt to itself
         if (auto st = save(); !st) log::warning("the photo status could not be saved: " + st.error().message);
     summary.photosUsed = m_store.photos().size();
+    for (const auto& p : m_project.photos)
+        if (m_store.find(p.id)) summary.sampleCounts.push_back({p.id, m_sampleCounts[p.id]});
     summary.samples = m_store.keptCount();
     summary.sampleStoreBytes = m_store.memoryBytes();
     job.report(1.0, "samples up to date");
@@ -459,7 +526,8 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
 Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
     const model::Photo* p = m_project.findPhoto(photoId);
     if (!p) return fail("no photo " + std::to_string(photoId));
-    if (!p->light) return fail("photo " + std::to_string(photoId) + " has no light yet");
+    if (!p->lightLp) return fail("photo " + std::to_string(photoId) + " has no light yet");
+    if (auto st = requireAligned(p->view); !st) return std::unexpected(st.error());
     if (p->role != model::PhotoRole::Fit)
         return fail("photo " + std::to_string(photoId) + " is a " + model::roleName(p->role) +
                     " photo; only fit photos enter the fit");
@@ -685,6 +753,10 @@ ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& j
     const model::Camera& camera = m_project.views.at(view).camera;
     ViewCoverage c;
     c.view = m_project.views[view].name;
+    if (!viewAligned(view)) {  // what it "sees" from a placeholder pose means nothing
+        c.verdict = "not yet: " + requireAligned(view).error().message;
+        return c;
+    }
     const auto gaps = fit::computeCoverage(m_mesh, m_store, camera.center(), {}, job);
     const std::vector<bool> seen = raster::seenVertices(m_mesh, camera, m_project.settings.depthMapSize, job.threads());
     std::vector<float> visibleGaps;

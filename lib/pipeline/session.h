@@ -11,6 +11,7 @@
 // it was (it throws relume::Cancelled, caught at the top of the run).
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,6 +26,7 @@
 #include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
+#include "io/project_lock.h"
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
 #include "samples/gpu_moments.h"
@@ -57,8 +59,10 @@ struct LightDetection {
     model::LightStatus status = model::LightStatus::Failed;
     double confidence = 0;
     std::string message;
-    std::optional<Eigen::Vector3d> light;  // world frame; set for ok and doubtful detections
+    // The view's camera frame, lp convention (model/light.h); set for ok and doubtful detections.
+    std::optional<Eigen::Vector3d> lightLp;
     double disagreementDeg = 0;            // between spheres, when there are several
+    std::vector<std::optional<Eigen::Vector2d>> highlights;  // per sphere, pixels; absent: none found
 };
 
 struct LpImport {
@@ -76,14 +80,30 @@ struct PropagationReport {
     std::size_t fittedWithout = 0, fittedWith = 0;
 };
 
+// What the projection's rules did with one photo's vertices (samples/projection.h): facing,
+// visible, in the image, lit; of the lit, clipped in the photo, taken beyond the stored range by the
+// colour correction, kept.
+struct PhotoSampleCounts {
+    int photo = 0;
+    samples::ProjectionStats counts;
+    std::size_t dropped() const { return counts.saturated + counts.beyondRange; }
+    // Worth telling the user: more than 1 % of its lit samples, and at least 10, dropped for their
+    // colour.
+    bool notable() const { return dropped() >= 10 && 100 * dropped() > counts.lit; }
+};
+
 struct FitSummary {
     std::size_t photosUsed = 0, photosProjected = 0, photosFromCache = 0, photosFailed = 0;
+    // Fit photos left out because their view's pose is still a placeholder (not aligned yet).
+    std::size_t photosUnaligned = 0;
     std::size_t photosProjectedGpu = 0;  // of photosProjected, on the GPU
     std::size_t samples = 0;
     std::size_t fitted = 0, underDetermined = 0, unobserved = 0;
     std::size_t sampleStoreBytes = 0;
     std::string device = "cpu";  // where the fit ran: "cpu" | "gpu"
     PropagationReport propagation;
+    std::vector<std::string> notes;  // e.g. the views left out until they are aligned
+    std::vector<PhotoSampleCounts> sampleCounts;  // per photo used, in the manifest's order
 };
 
 // How well a view's visible vertices are covered (METHOD.md "Coverage"): visible = facing the
@@ -158,7 +178,15 @@ struct ViewColorRequest {
 struct SuggestRequest {
     std::optional<std::filesystem::path> candidates;  // rank these (lp frame of the view)
     bool excludeUsed = false;                          // leave out candidates within 1° of a photo's light
-    suggest::SuggestOptions options;
+    // The lowest elevation a lamp can reach in the view's frame, degrees (README "Next light").
+    // Default: kHandHeldMinElevationDeg without candidates (a hand-held lamp, on the camera's side,
+    // above the table), none with them (a dome's lights are where they are).
+    std::optional<double> minElevationDeg;
+    static constexpr double kHandHeldMinElevationDeg = 10.0;
+    // How candidates are scored. Default: the coverage measure without candidates (designed and
+    // measured for a hand-held lamp), the light measure with them (the mini-dome's figures).
+    std::optional<suggest::SuggestMeasure> measure;
+    suggest::SuggestOptions options;  // its `measure` is replaced by the one above
 };
 
 struct SuggestReport {
@@ -166,13 +194,24 @@ struct SuggestReport {
     std::vector<std::string> notes;
 };
 
+// How a session opens its project. One writer at a time (io/project_lock.h): a writing session
+// holds the project's lock from open to end, and reads the manifest once it has it.
+struct OpenOptions {
+    bool write = true;                // false: read only, takes no lock and saves nothing
+    std::string command = "relume";  // what the writer does, for a second writer's message
+    double waitSeconds = 5;           // how long to wait while another process writes the project
+};
+
 class Session {
 public:
     // Creates the project folder (must not exist or be empty) with a copy of the mesh.
     static Expected<Session> create(const std::filesystem::path& folder,
                                     const std::filesystem::path& meshFile,
-                                    const model::Settings& settings = {});
-    static Expected<Session> open(const std::filesystem::path& folder);
+                                    const model::Settings& settings = {}, const OpenOptions& options = {});
+    static Expected<Session> open(const std::filesystem::path& folder, const OpenOptions& options = {});
+    // Opened for writing (holds the lock). A read-only session computes (fits, renders, suggests)
+    // but every change to the project fails, and photo states it learns are not saved.
+    bool writable() const { return m_lock.has_value(); }
 
     const std::filesystem::path& folder() const { return m_folder; }
     const model::Project& project() const { return m_project; }
@@ -229,8 +268,15 @@ public:
 
     // Brings the sample store up to date for every fit photo with a light: loads valid cache
     // entries, projects the others (and caches them). Photos that cannot be read are marked
-    // failed in the manifest, with the reason.
+    // failed in the manifest, with the reason. Photos of a view whose pose is a placeholder
+    // (viewAligned false) are left out, with a note; when they are all the fit photos there are,
+    // it fails, naming the views to align.
     Expected<FitSummary> updateSamples(const Job& job = Job::quiet());
+    // Whether the view's camera is placed relative to the mesh (not a placeholder made from a
+    // photo alone, model::poseAligned); only such views feed the fit, suggestions and validation.
+    bool viewAligned(int view) const { return model::poseAligned(m_project.views.at(view)); }
+    // Fails, naming the view and how to align it, when its pose is a placeholder.
+    Status requireAligned(int view) const;
     // updateSamples, then the moments and the per-vertex fit of the project's model.
     Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
                                  const fit::FitOptions& options = {});
@@ -256,6 +302,10 @@ public:
                           const std::filesystem::path* image = nullptr) const;
 
     std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
+    // Refuses an output path on the project's own files (io::checkOutputPath): every file a
+    // command writes for the user is checked with it before anything is written.
+    Status checkOutput(const std::filesystem::path& output, const std::string& option,
+                       const std::filesystem::path& allowed = {}) const;
     // Projection settings for a photo of `view`, with its spheres masked out.
     samples::ProjectionOptions projectionOptions(int view) const;
 
@@ -276,11 +326,13 @@ private:
                                                bool* onGpu = nullptr);
 
     std::filesystem::path m_folder;
+    std::optional<io::ProjectLock> m_lock;  // held by writing sessions
     model::Project m_project;
     model::Mesh m_mesh;
     io::MeshReport m_meshReport;
     std::uint64_t m_meshFingerprint = 0;
     samples::SampleStore m_store;
+    std::map<int, samples::ProjectionStats> m_sampleCounts;  // by photo id, as projected or cached
     // The accumulated normal equations of the project's model, kept between refits: the moments
     // for the polynomial models in linear RGB (the GPU's path too), the general normal equations
     // for every other model and domain.

@@ -9,6 +9,7 @@
 #include "io/exif_focal.h"
 #include "io/image_io.h"
 #include "pipeline/alignment.h"
+#include "model/light.h"
 #include "pipeline/session.h"
 
 namespace relume::pipeline {
@@ -51,15 +52,20 @@ bool lendsPhotos(const model::View& v) {
 
 // The photo of view `w` to texture the mesh with when aligning `photo`: the one lit most like it
 // (shading that differs between the two photos weakens their mutual information), else the
-// view's first.
-const model::Photo* referencePhoto(const model::Project& project, int w, const model::Photo& photo) {
+// view's first. The photo's world light is taken at the start camera (its view's own pose may
+// still be a placeholder).
+const model::Photo* referencePhoto(const model::Project& project, int w, const model::Photo& photo,
+                                   const model::Camera& start) {
     const model::Photo* best = nullptr;
     double bestCos = -2;
+    const Eigen::Vector3d light = photo.lightLp ? model::lpToWorld(*photo.lightLp, start) : Eigen::Vector3d::Zero();
     for (const auto& p : project.photos) {
         if (p.view != w || p.role == model::PhotoRole::Skipped) continue;
         if (!best) best = &p;
-        if (p.light && photo.light && p.light->dot(*photo.light) > bestCos) {
-            bestCos = p.light->dot(*photo.light);
+        if (!p.lightLp || !photo.lightLp) continue;
+        const double cosine = model::lpToWorld(*p.lightLp, project.views[p.view].camera).dot(light);
+        if (cosine > bestCos) {
+            bestCos = cosine;
             best = &p;
         }
     }
@@ -83,7 +89,7 @@ Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Phot
     for (const auto& [facing, w] : lenders) {
         if (aligned.size() == kMaxReferenceViews) break;
         const model::View& other = m_project.views[static_cast<std::size_t>(w)];
-        const model::Photo* p = referencePhoto(m_project, w, photo);
+        const model::Photo* p = referencePhoto(m_project, w, photo, report.start);
         if (!p) continue;
         auto otherGray = loadAlignmentPhoto(photoPath(*p));
         if (!otherGray) {  // one unreadable reference does not stop the others

@@ -110,7 +110,8 @@ Status Session::setLight(int photoId, const Eigen::Vector3d& lightLp) {
     auto d = model::normalizedDirection(lightLp);
     if (!d) return fail("photo " + std::to_string(photoId) + ": " + d.error().message);
     const model::Photo before = *it;
-    it->light = model::lpToWorld(*d, m_project.views[it->view].camera);
+    it->lightLp = *d;
+    it->highlights.clear();
     it->lightSource = model::LightSource::Manual;
     it->lightStatus = model::LightStatus::Ok;
     it->lightConfidence = 1.0;
@@ -126,10 +127,11 @@ Status Session::setLight(int photoId, const Eigen::Vector3d& lightLp) {
 
 Status Session::exportLp(int view, const fs::path& path) const {
     if (auto st = checkView(m_project, view); !st) return st;
+    if (auto st = checkOutput(path, "the .lp file"); !st) return st;
     std::vector<io::LpEntry> entries;
     for (const auto& p : m_project.photos)
         if (p.view == view && model::hasUsableLight(p))
-            entries.push_back({p.originalName, p.originalName, model::worldToLp(*p.light, m_project.views[view].camera), 1.0});
+            entries.push_back({p.originalName, p.originalName, *p.lightLp, 1.0});
     if (entries.empty()) return fail("view \"" + m_project.views[view].name + "\" has no photo with a usable light to export");
     return io::writeLp(path, entries);
 }
@@ -148,7 +150,8 @@ Expected<LpImport> Session::importLp(int view, const fs::path& path) {
             result.notes.push_back(p.originalName + " is not in " + path.filename().string() + ": its light is unchanged");
             continue;
         }
-        p.light = model::lpToWorld(e->light, updated.views[view].camera);
+        p.lightLp = e->light;
+        p.highlights.clear();
         p.lightSource = model::LightSource::LpFile;
         p.lightStatus = model::LightStatus::Ok;
         p.lightConfidence = 1.0;

@@ -1,4 +1,7 @@
 // Session: the next light for a view (README "Next light").
+#include <cmath>
+#include <limits>
+
 #include "io/lp_file.h"
 #include "model/light.h"
 #include "pipeline/session.h"
@@ -8,6 +11,7 @@ namespace fs = std::filesystem;
 
 Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& request, const Job& job) {
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
+    if (auto st = requireAligned(view); !st) return std::unexpected(st.error());
     const model::Camera& camera = m_project.views[view].camera;
     SuggestReport report;
     std::optional<std::vector<suggest::Candidate>> candidates;
@@ -19,7 +23,8 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
             const Eigen::Vector3d world = model::lpToWorld(lp->entries[i].light, camera);
             bool used = false;
             for (const auto& p : m_project.photos)
-                if (p.light && p.light->dot(world) > std::cos(1.0 * std::numbers::pi / 180.0)) used = true;
+                if (const auto l = model::worldLight(m_project, p); l && l->dot(world) > std::cos(1.0 * std::numbers::pi / 180.0))
+                    used = true;
             if (request.excludeUsed && used) continue;
             candidates->push_back({world, lp->entries[i].baseName, static_cast<int>(i)});
         }
@@ -43,10 +48,22 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
     }
     suggest::SuggestOptions options = request.options;
     options.depthMapSize = std::min(options.depthMapSize, m_project.settings.depthMapSize);
+    options.measure = request.measure.value_or(request.candidates ? suggest::SuggestMeasure::LightAngle
+                                                                  : suggest::SuggestMeasure::Coverage);
+    options.minElevationDeg = request.minElevationDeg.value_or(
+        request.candidates ? std::numeric_limits<double>::quiet_NaN() : SuggestRequest::kHandHeldMinElevationDeg);
     auto result = suggest::suggestLights(m_mesh, m_store, camera, options, candidates, job,
                                          m_gpuScorer ? &*m_gpuScorer : nullptr);
     if (!result) return std::unexpected(result.error());
     report.result = std::move(*result);
+    const auto limit = std::to_string(static_cast<int>(std::lround(options.minElevationDeg)));
+    if (report.result.movedUp > 0)
+        report.notes.push_back(std::to_string(report.result.movedUp) + " of the directions the vertices ask for lie below " +
+                               limit + "° elevation, out of a lamp's reach: moved up to " + limit +
+                               "° (--min-elevation sets the limit)");
+    if (report.result.leftOut > 0)
+        report.notes.push_back(std::to_string(report.result.leftOut) + " candidate(s) below " + limit +
+                               "° elevation left out (--min-elevation sets the limit)");
     return report;
 }
 

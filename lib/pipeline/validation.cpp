@@ -4,8 +4,10 @@
 
 #include "io/image_io.h"
 #include "model/color.h"
+#include "model/light.h"
 #include "pipeline/color_calibration.h"
 #include "render/relight_renderer.h"
+#include "samples/projection.h"
 
 namespace relume::pipeline {
 namespace fs = std::filesystem;
@@ -41,9 +43,19 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
                                     const fs::path& errorMapFolder, const ValidationOptions& options,
                                     const Job& job) {
     const auto& project = session.project();
+    ValidationReport report;
     std::vector<const model::Photo*> controls;
-    for (const auto& p : project.photos)
-        if (p.role == model::PhotoRole::Control && model::hasUsableLight(p)) controls.push_back(&p);
+    std::vector<std::size_t> unaligned(project.views.size(), 0);
+    for (const auto& p : project.photos) {
+        if (p.role != model::PhotoRole::Control || !model::hasUsableLight(p)) continue;
+        if (session.viewAligned(p.view)) controls.push_back(&p);
+        else ++unaligned[p.view];
+    }
+    for (std::size_t v = 0; v < unaligned.size(); ++v)
+        if (unaligned[v])
+            report.notes.push_back(session.requireAligned(static_cast<int>(v)).error().message + "; its " +
+                                   std::to_string(unaligned[v]) + " control photo(s) are left out until then");
+    if (controls.empty() && !report.notes.empty()) return fail("no control photo can be used: " + report.notes.front());
     if (controls.empty())
         return fail("the project has no control photo with a light; add some with `relume add-photo --control`");
     if (!errorMapFolder.empty()) {
@@ -51,7 +63,6 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
         fs::create_directories(errorMapFolder, ec);
         if (ec) return fail(errorMapFolder.string() + ": cannot create the folder (" + ec.message() + ")");
     }
-    ValidationReport report;
     render::RenderOptions ro;
     ro.ambient = project.settings.ambient;
     ro.shadowMapSize = project.settings.depthMapSize;
@@ -65,12 +76,13 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
         const auto& camera = project.views[p.view].camera;
         if (photo->rgb.cols != camera.width || photo->rgb.rows != camera.height)
             return fail(session.photoPath(p).string() + ": size differs from its view's camera");
-        auto rendered = session.renderRelit(fit, camera, *p.light, ro, job);
+        const Eigen::Vector3d light = *model::worldLight(project, p);
+        auto rendered = session.renderRelit(fit, camera, light, ro, job);
         cv::Mat mask = rendered.modelled.clone();
         if (options.alsoModelledBy) {
             render::RenderOptions quick = ro;
             quick.shadows = false;  // only the coverage of the other fit matters
-            mask &= session.renderRelit(*options.alsoModelledBy, camera, *p.light, quick, job).modelled;
+            mask &= session.renderRelit(*options.alsoModelledBy, camera, light, quick, job).modelled;
         }
         if (options.allPixels) {
             mask = gridMask(camera.height, camera.width, std::max(1, options.pixelStep));
@@ -84,9 +96,12 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
                     m[x] = 0;
         }
         // The control photo in the same colours as the fit's samples (the view's correction).
+        // Pixels the correction lifts above 1 are compared as the render shows them (clamped to
+        // white); only those beyond what the samples can hold are left out, as the samples are.
         if (const auto& color = project.views[p.view].color) {
             cv::Mat outOfRange;
-            applyColorCorrection(photo->rgb, *color, &outOfRange);
+            const int e = samples::rangeExponentFor(*color, project.settings.saturation);
+            applyColorCorrection(photo->rgb, *color, &outOfRange, static_cast<float>(1u << e));
             if (!options.allPixels) mask.setTo(0, outOfRange);
         }
         const auto cmp = render::compareImages(rendered.rgba, photo->rgb, mask);

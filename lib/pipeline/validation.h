@@ -25,6 +25,7 @@ struct ControlResult {
 struct ValidationReport {
     std::vector<ControlResult> photos;
     double meanPsnrSrgb = 0, meanPsnrLinear = 0, meanRmseLinear = 0, meanRmseSrgb = 0;
+    std::vector<std::string> notes;  // control photos left out (their view is not aligned yet)
 };
 
 struct ValidationOptions {
@@ -37,8 +38,9 @@ struct ValidationOptions {
     const fit::FitResult* alsoModelledBy = nullptr;
 };
 
-// Writes error maps (PNG) into errorMapFolder when it is not empty. Fails when the project has no
-// control photo with a light.
+// Writes error maps (PNG) into errorMapFolder when it is not empty. Control photos of a view whose
+// pose is a placeholder are left out with a note. Fails when the project has no control photo
+// with a light, or only such ones.
 Expected<ValidationReport> validate(const Session& session, const fit::FitResult& fit,
                                     const std::filesystem::path& errorMapFolder,
                                     const Job& job = Job::quiet());

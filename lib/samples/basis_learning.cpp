@@ -157,7 +157,7 @@ model::LearnedBasis learnBasis(const model::Mesh& mesh, const SampleStore& store
             for (const PhotoSamples& photo : store.photos()) {
                 if (!photo.has(v)) continue;
                 const model::BasisInput in = basisInput(mesh, v, photo.cameraCenter(), photo.light());
-                sampleInDomain(photo.rgb()[photo.indexOf(v)], domain, y);
+                sampleInDomain(photo.rgb()[photo.indexOf(v)], domain, y, photo.rangeExponent());
                 samples[i].push_back({in.u, in.v, in.w,
                                       {static_cast<float>(y[0]), static_cast<float>(y[1]), static_cast<float>(y[2])}});
             }

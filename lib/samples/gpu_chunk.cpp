@@ -18,7 +18,8 @@ void gatherChunkSamples(const std::vector<const PhotoSamples*>& photos, const st
         const std::uint32_t first = ps.rank()[w0];
         const std::size_t last = w1 < ps.rank().size() ? ps.rank()[w1] : ps.keptCount();
         GpuPhotoEntry& g = out.photos[k];
-        g.light[0] = ps.light().x(), g.light[1] = ps.light().y(), g.light[2] = ps.light().z(), g.light[3] = 0;
+        g.light[0] = ps.light().x(), g.light[1] = ps.light().y(), g.light[2] = ps.light().z();
+        g.light[3] = static_cast<float>(ps.rangeExponent());
         g.offsets[0] = static_cast<std::uint32_t>(out.bits.size());
         g.offsets[1] = static_cast<std::uint32_t>(out.ranks.size());
         g.offsets[2] = static_cast<std::uint32_t>(out.rgb.size());

@@ -15,7 +15,7 @@
 namespace relume::samples {
 
 struct GpuPhotoEntry {  // std430 layout of `Photo` in the shaders
-    float light[4];
+    float light[4];            // the world light; w: the photo's range exponent (PhotoSamples::rangeExponent)
     std::uint32_t offsets[4];  // first bit word, first rank, first 16-bit value, camera-centre group
 };
 

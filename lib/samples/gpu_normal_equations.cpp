@@ -47,9 +47,15 @@ Status GpuNormalEquations::accumulate(const model::Mesh& mesh, const GpuAccumula
     const model::ModelInfo& info = model::modelInfo(model);
     const auto& learned = out.learnedBasis();
     const std::size_t photoCount = input.photos.size();
-    // The CPU's sRGB table (sampleInDomain); one float when the domain is linear.
-    const std::vector<float> linearOnly{0.0f};
-    const std::vector<float>& srgb = domain == model::FitDomain::Srgb ? srgbEncodings() : linearOnly;
+    // The CPU's sRGB tables (sampleInDomain), one per range exponent up to the largest of the
+    // photos; one float when the domain is linear.
+    std::vector<float> srgb{0.0f};
+    if (domain == model::FitDomain::Srgb) {
+        int largest = 0;
+        for (const auto* photo : input.photos) largest = std::max(largest, photo->rangeExponent());
+        srgb.clear();
+        for (int e = 0; e <= largest; ++e) srgb.insert(srgb.end(), srgbEncodings(e).begin(), srgbEncodings(e).end());
+    }
     const std::vector<float> basis = learned ? learned->values : std::vector<float>{0.0f};
 
     const auto& gl = m_context->info();

@@ -136,9 +136,9 @@ Expected<PhotoSamples> GpuProjector::project(const model::Mesh& mesh, const mode
         if (outcome[v] != Outcome::Kept) continue;
         const auto rgb = projection::finishSample({values[4 * v], values[4 * v + 1], values[4 * v + 2]}, options);
         if (rgb) colour[v] = *rgb;
-        else outcome[v] = Outcome::Saturated;
+        else outcome[v] = Outcome::BeyondRange;
     }
-    auto out = projection::assemble(photoId, center, l, outcome, colour, stats);
+    auto out = projection::assemble(photoId, center, l, outcome, colour, options, stats);
     job.report(1.0, "sampling on the GPU");
     return out;
 }

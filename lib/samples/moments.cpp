@@ -40,7 +40,8 @@ struct Accumulator {
     Double4 t[3]{};            // Σ w y_c x^k, k = 0..3
     std::uint32_t count = 0;
 
-    void add(float x, float nl, const Rgb16& rgb, bool cosine, double sign) {
+    // scale: the photo's PhotoSamples::rangeScale (1 for most photos).
+    void add(float x, float nl, const Rgb16& rgb, bool cosine, double sign, double scale) {
         const double w = cosine ? std::max(nl, 0.0f) : 1.0f;
         const double x1 = x, x2 = x1 * x1, x3 = x2 * x1, x4 = x2 * x2;  // a shallow tree
         const Double4 low = {1.0, x1, x2, x3};
@@ -48,7 +49,7 @@ struct Accumulator {
         const double w2 = sign * w * w;
         sLow += w2 * low;
         sHigh += w2 * high;
-        const double ws = w * sign * (1.0 / 65535.0);
+        const double ws = w * sign * (scale / 65535.0);
         for (int ch = 0; ch < 3; ++ch) t[ch] += (ws * rgb[ch]) * low;
         count += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
     }
@@ -75,6 +76,7 @@ struct PhotoView {
     const Rgb16* rgb;
     Eigen::Vector3f light;
     std::uint32_t group;  // index of its camera centre
+    double scale;         // PhotoSamples::rangeScale
 };
 
 struct PhotoGroups {
@@ -110,7 +112,7 @@ void buildRange(const model::Mesh& mesh, const PhotoGroups& groups, bool cosine,
                     word &= word - 1;
                     const std::size_t i = v - block;
                     acc[i].add(dot3(photo.light, refl[i]), dot3(mesh.normals[v], photo.light), photo.rgb[index++],
-                               cosine, +1.0);
+                               cosine, +1.0, photo.scale);
                 }
             }
         }
@@ -129,7 +131,7 @@ void Moments::accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
         const Eigen::Vector3f& n = mesh.normals[v];
         Accumulator a;
-        a.add(dot3(l, reflectedEye(mesh.positions[v], n, c)), dot3(n, l), rgb[i], cosine, sign);
+        a.add(dot3(l, reflectedEye(mesh.positions[v], n, c)), dot3(n, l), rgb[i], cosine, sign, photo.rangeScale());
         a.addTo(m_moments[v], m_counts[v]);
     });
 }
@@ -155,7 +157,7 @@ void Moments::addBorrowed(const model::Mesh& mesh, const SampleStore& store, con
             const Eigen::Vector3f& n = mesh.normals[b.origin];
             Accumulator a;
             a.add(dot3(photo.light(), reflectedEye(mesh.positions[b.origin], n, photo.cameraCenter())),
-                  dot3(n, photo.light()), photo.rgb()[photo.indexOf(b.origin)], cosine, sign);
+                  dot3(n, photo.light()), photo.rgb()[photo.indexOf(b.origin)], cosine, sign, photo.rangeScale());
             a.addTo(m_moments[b.vertex], m_counts[b.vertex]);
         });
     });
@@ -211,7 +213,8 @@ void Moments::rebuild(model::ReflectanceModel model, const model::Mesh& mesh, co
     groups.centers = cameraCenterGroups(store, groupOf);
     for (std::size_t p : accumulationOrder(store))
         groups.photos.push_back(
-            {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), groupOf[p]});
+            {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), groupOf[p],
+             photos[p].rangeScale()});
     parallelRanges(
         m_moments.size(), threads,
         [&](std::size_t begin, std::size_t end) {

@@ -1,6 +1,7 @@
 #include "samples/normal_equations.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "base/parallel.h"
@@ -16,13 +17,23 @@ constexpr std::size_t kBlock = 256;  // vertices whose rows stay in cache while 
 
 }  // namespace
 
-const std::vector<float>& srgbEncodings() {
-    static const std::vector<float> table = [] {
-        std::vector<float> t(65536);
-        for (std::size_t i = 0; i < t.size(); ++i) t[i] = model::linearToSrgb(static_cast<float>(i) / 65535.0f);
-        return t;
+const std::vector<float>& srgbEncodings(int exponent) {
+    // Above 1 (a colour correction's headroom) the sRGB curve goes on (extended sRGB), so that
+    // brighter values stay brighter; renders clamp what the model predicts.
+    static const std::array<std::vector<float>, kMaxRangeExponent + 1> tables = [] {
+        std::array<std::vector<float>, kMaxRangeExponent + 1> all;
+        for (int e = 0; e <= kMaxRangeExponent; ++e) {
+            auto& t = all[e];
+            t.resize(65536);
+            const float range = static_cast<float>(1u << e);
+            for (std::size_t i = 0; i < t.size(); ++i) {
+                const float l = static_cast<float>(i) / 65535.0f * range;
+                t[i] = l <= 1.0f ? model::linearToSrgb(l) : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f;
+            }
+        }
+        return all;
     }();
-    return table;
+    return tables[std::clamp(exponent, 0, kMaxRangeExponent)];
 }
 
 // G += sign φφᵀ (upper triangle), b_c += sign φ y_c.
@@ -49,12 +60,13 @@ model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen
     return {l.x(), l.y(), l.z(), reflectedDotEye(n, light, e), n.dot(light)};
 }
 
-void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y) {
+void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y, int exponent) {
     if (domain == model::FitDomain::Srgb) {
-        const auto& t = srgbEncodings();
+        const auto& t = srgbEncodings(exponent);
         for (int c = 0; c < 3; ++c) y[c] = t[rgb[c]];
     } else {
-        for (int c = 0; c < 3; ++c) y[c] = rgb[c] / 65535.0;
+        const double scale = static_cast<double>(1u << std::clamp(exponent, 0, kMaxRangeExponent));
+        for (int c = 0; c < 3; ++c) y[c] = rgb[c] * scale / 65535.0;
     }
 }
 
@@ -75,7 +87,7 @@ void NormalEquations::accumulate(const model::Mesh& mesh, const PhotoSamples& ph
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
         model::evaluateBasis(m_model, basisInput(mesh, v, photo.cameraCenter(), photo.light()), phi, false,
                              m_learned.get());
-        sampleInDomain(rgb[i], m_domain, y);
+        sampleInDomain(rgb[i], m_domain, y, photo.rangeExponent());
         addSampleToRow(m_data.data() + v * m_stride, m_terms, phi, y, sign);
         m_counts[v] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
     });
@@ -145,7 +157,7 @@ void NormalEquations::addBorrowed(const model::Mesh& mesh, const SampleStore& st
             const PhotoSamples& photo = store.photos()[p];
             model::evaluateBasis(m_model, basisInput(mesh, b.origin, photo.cameraCenter(), photo.light()), phi,
                                  false, m_learned.get());
-            sampleInDomain(photo.rgb()[photo.indexOf(b.origin)], m_domain, y);
+            sampleInDomain(photo.rgb()[photo.indexOf(b.origin)], m_domain, y, photo.rangeExponent());
             addSampleToRow(m_data.data() + b.vertex * m_stride, m_terms, phi, y, sign);
             m_counts[b.vertex] += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
         });

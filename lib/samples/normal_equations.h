@@ -22,10 +22,11 @@ namespace relume::samples {
 // normal) and x = R·E (about its normal).
 model::BasisInput basisInput(const model::Mesh& mesh, std::size_t v, const Eigen::Vector3f& center,
                              const Eigen::Vector3f& light);
-// A stored sample in the fit domain.
-void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y);
-// The sRGB encodings of every 16-bit linear value (what sampleInDomain reads), computed once.
-const std::vector<float>& srgbEncodings();
+// A stored sample in the fit domain; exponent: its photo's PhotoSamples::rangeExponent.
+void sampleInDomain(const Rgb16& rgb, model::FitDomain domain, double* y, int exponent = 0);
+// The sRGB encodings of every 16-bit value of a photo with this range exponent (what
+// sampleInDomain reads), computed once.
+const std::vector<float>& srgbEncodings(int exponent = 0);
 
 // One vertex's row: its size for K terms, and one sample added to it with sign ±1.
 inline std::size_t rowSize(int terms) { return static_cast<std::size_t>(terms * (terms + 1) / 2 + 3 * terms); }

@@ -136,7 +136,7 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
             }
             const auto rgb = projection::finishSample(value, options);
             if (!rgb) {
-                outcome[v] = Outcome::Saturated;
+                outcome[v] = Outcome::BeyondRange;
                 continue;
             }
             colour[v] = *rgb;
@@ -144,19 +144,39 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
         }
     });
     job.checkCancelled();
-    auto out = projection::assemble(photoId, center, l, outcome, colour, stats);
+    auto out = projection::assemble(photoId, center, l, outcome, colour, options, stats);
     job.report(1.0, "sampling");
     return out;
+}
+
+int rangeExponentFor(const model::ColorCorrection& color, double saturation) {
+    // The brightest output over raw pixels in [0, saturation)³: per output channel, every
+    // positive input weight at its largest input (the tone curve is monotonic).
+    const float top = static_cast<float>(saturation);
+    Eigen::Vector3f in = Eigen::Vector3f::Constant(top);
+    if (color.curve == model::ToneCurve::Gamma) in = in.array().pow(color.gamma.array()).matrix();
+    float brightest = 0;
+    for (int r = 0; r < 3; ++r) {
+        float sum = color.offset[r];
+        for (int k = 0; k < 3; ++k) sum += std::max(0.0f, color.matrix(r, k)) * in[k];
+        brightest = std::max(brightest, sum);
+    }
+    int e = 0;
+    while (e < kMaxRangeExponent && brightest >= static_cast<float>(1u << e)) ++e;
+    return e;
 }
 
 namespace projection {
 
 std::optional<Rgb16> finishSample(const Eigen::Vector3f& linear, const ProjectionOptions& options) {
     Eigen::Vector3f value = linear;
+    const int e = std::clamp(options.rangeExponent, 0, kMaxRangeExponent);
+    const float range = static_cast<float>(1u << e);
     if (options.color) {
         value = options.color->apply(value);
-        if (value.maxCoeff() >= 1.0f) return std::nullopt;
+        if (value.maxCoeff() >= range) return std::nullopt;
     }
+    if (e > 0) value /= range;  // exact: a power of two
     Rgb16 rgb;
     for (int ch = 0; ch < 3; ++ch)
         rgb[ch] = static_cast<std::uint16_t>(std::lround(std::clamp(value[ch], 0.0f, 1.0f) * 65535.0f));
@@ -164,9 +184,10 @@ std::optional<Rgb16> finishSample(const Eigen::Vector3f& linear, const Projectio
 }
 
 PhotoSamples assemble(int photoId, const Eigen::Vector3f& center, const Eigen::Vector3f& light,
-                      const std::vector<Outcome>& outcome, const std::vector<Rgb16>& colour, ProjectionStats* stats) {
+                      const std::vector<Outcome>& outcome, const std::vector<Rgb16>& colour,
+                      const ProjectionOptions& options, ProjectionStats* stats) {
     const std::size_t n = outcome.size();
-    PhotoSamples out(photoId, n, center, light);
+    PhotoSamples out(photoId, n, center, light, options.rangeExponent);
     ProjectionStats s;
     for (std::size_t v = 0; v < n; ++v) {
         const Outcome o = outcome[v];
@@ -180,6 +201,10 @@ PhotoSamples assemble(int photoId, const Eigen::Vector3f& center, const Eigen::V
         ++s.lit;
         if (o == Outcome::Saturated) {
             ++s.saturated;
+            continue;
+        }
+        if (o == Outcome::BeyondRange) {
+            ++s.beyondRange;
             continue;
         }
         ++s.kept;

@@ -34,8 +34,12 @@ struct ProjectionOptions {
     bool keepShadowed = false;
     cv::Mat mask;              // optional CV_8U at photo size: non-zero pixels are excluded
     // The view's colour correction, applied to each sample after the clipping test on the raw
-    // pixels; a corrected sample outside [0, 1) cannot be stored and counts as saturated.
+    // pixels (saturation is a property of the sensor, judged before any correction).
     std::optional<model::ColorCorrection> color;
+    // The stored samples span 0..2^rangeExponent (samples/sample_store.h): a correction with
+    // gains above 1 keeps its brighter values (rangeExponentFor). A corrected value beyond the
+    // range is dropped and counted apart (ProjectionStats::beyondRange).
+    int rangeExponent = 0;
     raster::DepthTestOptions depthTest;
 };
 
@@ -44,9 +48,14 @@ struct ProjectionStats {
     std::size_t visible = 0;     // ... and not hidden from the camera
     std::size_t inImage = 0;     // ... and projected inside the image, off edges and masks
     std::size_t lit = 0;         // ... and N·L > minCosLight, not in cast shadow
-    std::size_t saturated = 0;   // lit samples dropped for clipping
+    std::size_t saturated = 0;   // lit samples dropped for clipping in the photo (raw pixels)
+    std::size_t beyondRange = 0; // lit, unclipped samples that the colour correction took beyond the stored range
     std::size_t kept = 0;
 };
+
+// The range exponent that holds every corrected value of raw pixels below `saturation`: the
+// smallest e ≥ 0 with the correction's brightest output at most 2^e (at most kMaxRangeExponent).
+int rangeExponentFor(const model::ColorCorrection& color, double saturation);
 
 // photo: linear RGB CV_32FC3 at the camera's size; light: world, unit. The photo's size must
 // match the camera's (the caller reports a mismatch with file names).
@@ -58,17 +67,18 @@ Expected<PhotoSamples> projectPhoto(const model::Mesh& mesh, const model::Camera
 // The parts projectPhoto shares with its GPU twin (samples/gpu_projection.h).
 namespace projection {
 
-// How a vertex fared; the first failing test is recorded.
-enum class Outcome : std::uint8_t { Back, Hidden, Outside, Unlit, Saturated, Kept };
+// How a vertex fared; the first failing test is recorded. (The GPU writes the first six as numbers.)
+enum class Outcome : std::uint8_t { Back, Hidden, Outside, Unlit, Saturated, Kept, BeyondRange };
 
 // A lit, unclipped bilinear sample (linear RGB of the photo) made a stored one: the view's colour
-// correction applied, then quantised to 16 bits; nullopt when the correction leaves [0, 1).
+// correction applied, then quantised to 16 bits over 0..2^rangeExponent; nullopt when the value
+// lies beyond that range.
 std::optional<Rgb16> finishSample(const Eigen::Vector3f& value, const ProjectionOptions& options);
 
 // The photo's samples (vertex order) and the statistics from every vertex's outcome and colour.
 PhotoSamples assemble(int photoId, const Eigen::Vector3f& center, const Eigen::Vector3f& light,
                       const std::vector<Outcome>& outcome, const std::vector<Rgb16>& colour,
-                      ProjectionStats* stats);
+                      const ProjectionOptions& options, ProjectionStats* stats);
 
 }  // namespace projection
 

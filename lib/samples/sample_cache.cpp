@@ -10,7 +10,7 @@ namespace relume::samples {
 
 namespace {
 constexpr char kMagic[4] = {'R', 'L', 'M', 'S'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 template <class T>
 void put(std::string& out, const T& value) {
@@ -33,8 +33,15 @@ std::uint64_t fingerprint(const void* data, std::size_t size, std::uint64_t seed
     return h;
 }
 
+// The projection's counts in the file's order.
+std::size_t* countsOf(ProjectionStats& s, int k) {
+    std::size_t* fields[] = {&s.facing, &s.visible, &s.inImage, &s.lit, &s.saturated, &s.beyondRange, &s.kept};
+    return fields[k];
+}
+constexpr int kCounts = 7;
+
 Status writeSampleCache(const std::filesystem::path& path, const PhotoSamples& s,
-                        std::uint64_t key) {
+                        std::uint64_t key, const ProjectionStats& stats) {
     std::string out;
     out.reserve(64 + s.bits().size() * 8 + s.rgb().size() * 6);
     out.append(kMagic, 4);
@@ -44,6 +51,9 @@ Status writeSampleCache(const std::filesystem::path& path, const PhotoSamples& s
     put(out, static_cast<std::int32_t>(s.photoId()));
     for (int k = 0; k < 3; ++k) put(out, s.cameraCenter()[k]);
     for (int k = 0; k < 3; ++k) put(out, s.light()[k]);
+    put(out, static_cast<std::int32_t>(s.rangeExponent()));
+    ProjectionStats counts = stats;
+    for (int k = 0; k < kCounts; ++k) put(out, static_cast<std::uint64_t>(*countsOf(counts, k)));
     put(out, static_cast<std::uint64_t>(s.keptCount()));
     out.append(reinterpret_cast<const char*>(s.bits().data()), s.bits().size() * sizeof(std::uint64_t));
     out.append(reinterpret_cast<const char*>(s.rgb().data()), s.rgb().size() * sizeof(Rgb16));
@@ -53,7 +63,7 @@ Status writeSampleCache(const std::filesystem::path& path, const PhotoSamples& s
 }
 
 std::optional<PhotoSamples> readSampleCache(const std::filesystem::path& path, std::uint64_t key,
-                                            std::size_t vertexCount) {
+                                            std::size_t vertexCount, ProjectionStats* stats) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return std::nullopt;
     char magic[4];
@@ -66,6 +76,14 @@ std::optional<PhotoSamples> readSampleCache(const std::filesystem::path& path, s
     if (!get(in, count) || count != vertexCount || !get(in, photoId)) return std::nullopt;
     for (int k = 0; k < 3; ++k) get(in, center[k]);
     for (int k = 0; k < 3; ++k) get(in, light[k]);
+    std::int32_t exponent = 0;
+    if (!get(in, exponent) || exponent < 0 || exponent > kMaxRangeExponent) return std::nullopt;
+    ProjectionStats counts;
+    for (int k = 0; k < kCounts; ++k) {
+        std::uint64_t c = 0;
+        if (!get(in, c)) return std::nullopt;
+        *countsOf(counts, k) = static_cast<std::size_t>(c);
+    }
     if (!get(in, kept) || kept > count) return std::nullopt;
     std::vector<std::uint64_t> bits((count + 63) / 64);
     std::vector<Rgb16> rgb(kept);
@@ -76,7 +94,8 @@ std::optional<PhotoSamples> readSampleCache(const std::filesystem::path& path, s
     std::uint64_t set = 0;
     for (auto w : bits) set += static_cast<std::uint64_t>(std::popcount(w));
     if (set != kept) return std::nullopt;
-    return PhotoSamples::fromParts(photoId, count, center, light, std::move(bits), std::move(rgb));
+    if (stats) *stats = counts;
+    return PhotoSamples::fromParts(photoId, count, center, light, exponent, std::move(bits), std::move(rgb));
 }
 
 }  // namespace relume::samples

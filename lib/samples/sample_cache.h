@@ -1,24 +1,27 @@
 #pragma once
 // On-disk cache of one photo's samples (derived data: deleting it only costs a re-projection).
-// Binary, little-endian: "RLMS", u32 version, u64 key, u64 vertexCount, i32 photoId,
-// f32[3] camera centre, f32[3] light, u64 keptCount, u64 bit words[(vertexCount+63)/64],
-// u16[3] rgb × keptCount. The key fingerprints every input of the projection; a mismatch means
-// stale, and the caller re-projects.
+// Binary, little-endian: "RLMS", u32 version (2), u64 key, u64 vertexCount, i32 photoId,
+// f32[3] camera centre, f32[3] light, i32 range exponent, u64[7] the projection's counts (facing,
+// visible, in image, lit, saturated, beyond range, kept), u64 keptCount, u64 bit
+// words[(vertexCount+63)/64], u16[3] rgb × keptCount. The key fingerprints every input of the
+// projection; a mismatch means stale, and the caller re-projects.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 
 #include "base/error.h"
+#include "samples/projection.h"
 #include "samples/sample_store.h"
 
 namespace relume::samples {
 
 Status writeSampleCache(const std::filesystem::path& path, const PhotoSamples& samples,
-                        std::uint64_t key);
+                        std::uint64_t key, const ProjectionStats& stats = {});
 
-// nullopt when the file is absent, stale (other key or vertex count) or damaged.
+// nullopt when the file is absent, stale (other key or vertex count) or damaged. stats: the
+// projection's counts, when wanted.
 std::optional<PhotoSamples> readSampleCache(const std::filesystem::path& path, std::uint64_t key,
-                                            std::size_t vertexCount);
+                                            std::size_t vertexCount, ProjectionStats* stats = nullptr);
 
 // FNV-1a, for cache keys.
 std::uint64_t fingerprint(const void* data, std::size_t size, std::uint64_t seed = 1469598103934665603ull);

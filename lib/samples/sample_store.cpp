@@ -6,11 +6,12 @@
 namespace relume::samples {
 
 PhotoSamples::PhotoSamples(int photoId, std::size_t vertexCount, Eigen::Vector3f cameraCenter,
-                           Eigen::Vector3f light)
+                           Eigen::Vector3f light, int rangeExponent)
     : m_photoId(photoId),
       m_vertexCount(vertexCount),
       m_center(cameraCenter),
       m_light(light),
+      m_rangeExponent(std::clamp(rangeExponent, 0, kMaxRangeExponent)),
       m_bits((vertexCount + 63) / 64, 0) {}
 
 void PhotoSamples::append(std::uint32_t vertex, const Rgb16& rgb) {
@@ -35,9 +36,9 @@ std::size_t PhotoSamples::memoryBytes() const {
 }
 
 PhotoSamples PhotoSamples::fromParts(int photoId, std::size_t vertexCount, Eigen::Vector3f center,
-                                     Eigen::Vector3f light, std::vector<std::uint64_t> bits,
+                                     Eigen::Vector3f light, int rangeExponent, std::vector<std::uint64_t> bits,
                                      std::vector<Rgb16> rgb) {
-    PhotoSamples p(photoId, vertexCount, center, light);
+    PhotoSamples p(photoId, vertexCount, center, light, rangeExponent);
     p.m_bits = std::move(bits);
     p.m_rgb = std::move(rgb);
     p.finish();

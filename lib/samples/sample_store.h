@@ -1,7 +1,8 @@
 #pragma once
 // The sample store: every kept sample (METHOD.md "One sample"), compactly. Samples are grouped per
 // photo: a bit per vertex says whether the photo kept a sample for it, and the kept samples' RGB
-// follow in vertex order as linear 16-bit values (6 bytes a sample). x = R·E is not stored: it is
+// follow in vertex order as linear 16-bit values (6 bytes a sample), codes 0..65535 for 0..2^e with
+// the photo's range exponent e (0 unless a colour correction lifts its white above 1). x = R·E is not stored: it is
 // recomputed from the vertex and the photo's camera centre and light, which also keeps samples
 // correct when a photo's light or camera is corrected later. Per-vertex access goes through a
 // rank index (kept samples before each 64-vertex word).
@@ -14,7 +15,10 @@
 
 namespace relume::samples {
 
-using Rgb16 = std::array<std::uint16_t, 3>;  // linear, 0..65535 ↔ 0..1
+using Rgb16 = std::array<std::uint16_t, 3>;  // linear, 0..65535 ↔ 0..2^e (PhotoSamples::rangeExponent)
+
+// The largest range exponent: a colour correction may multiply the photo's white by up to 16.
+constexpr int kMaxRangeExponent = 4;
 
 // x = R·E with R = 2 (N·L) N − L: expanded, x = 2 (N·L)(N·E) − L·E.
 inline float reflectedDotEye(const Eigen::Vector3f& n, const Eigen::Vector3f& l,
@@ -26,13 +30,17 @@ class PhotoSamples {
 public:
     PhotoSamples() = default;
     PhotoSamples(int photoId, std::size_t vertexCount, Eigen::Vector3f cameraCenter,
-                 Eigen::Vector3f light);
+                 Eigen::Vector3f light, int rangeExponent = 0);
 
     int photoId() const { return m_photoId; }
     const Eigen::Vector3f& cameraCenter() const { return m_center; }
     const Eigen::Vector3f& light() const { return m_light; }
     std::size_t vertexCount() const { return m_vertexCount; }
     std::size_t keptCount() const { return m_rgb.size(); }
+    // The stored codes span 0..2^rangeExponent of linear value: the value of a code is
+    // code · rangeScale() / 65535 (0 for every photo without a colour correction that needs it).
+    int rangeExponent() const { return m_rangeExponent; }
+    double rangeScale() const { return static_cast<double>(1u << m_rangeExponent); }
 
     // Building: samples must be appended in increasing vertex order, then finish() called.
     void append(std::uint32_t vertex, const Rgb16& rgb);
@@ -52,13 +60,14 @@ public:
 
     // Raw access for the cache reader (validated there).
     static PhotoSamples fromParts(int photoId, std::size_t vertexCount, Eigen::Vector3f center,
-                                  Eigen::Vector3f light, std::vector<std::uint64_t> bits,
+                                  Eigen::Vector3f light, int rangeExponent, std::vector<std::uint64_t> bits,
                                   std::vector<Rgb16> rgb);
 
 private:
     int m_photoId = 0;
     std::size_t m_vertexCount = 0;
     Eigen::Vector3f m_center = Eigen::Vector3f::Zero(), m_light = Eigen::Vector3f::UnitZ();
+    int m_rangeExponent = 0;
     std::vector<std::uint64_t> m_bits;
     std::vector<std::uint32_t> m_rank;
     std::vector<Rgb16> m_rgb;

@@ -1,6 +1,7 @@
 #include "suggest/next_light.h"
 
 #include "suggest/view_samples.h"
+#include "suggest/coverage_measure.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -106,8 +107,8 @@ ViewSamples gatherSamples(const model::Mesh& mesh, const samples::SampleStore& s
     constexpr std::size_t kBlock = 16384;
     const std::size_t n = mesh.vertexCount();
     std::vector<ViewSamples> parts((n + kBlock - 1) / kBlock);
-    const auto photoWords =
-        o.measure == SuggestMeasure::LightAngle ? static_cast<std::uint32_t>((store.photos().size() + 31) / 32) : 0u;
+    const bool bits = o.measure == SuggestMeasure::LightAngle || o.measure == SuggestMeasure::Coverage;
+    const auto photoWords = bits ? static_cast<std::uint32_t>((store.photos().size() + 31) / 32) : 0u;
     for (auto& part : parts) part.photoWords = photoWords;
     parallelTasks(static_cast<int>(parts.size()), job.threads(), [&](int b) {
         const auto begin = static_cast<std::size_t>(b) * kBlock;
@@ -215,11 +216,42 @@ void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vect
     });
 }
 
+// The coverage measure's gains of light l (suggest/coverage_measure.h), per vertex of the table.
+void scoreCoverage(const model::Mesh& mesh, const ViewSamples& s, const CoverageTable& table, const Eigen::Vector3f& l,
+                   const SuggestOptions& o, int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
+    const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
+    std::vector<float> angles(table.probes.size());
+    for (std::size_t c = 0; c < angles.size(); ++c) angles[c] = acosFast(std::clamp(table.probes[c].dot(l), -1.0f, 1.0f));
+    parallelRanges(table.scored.size(), threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t j = begin; j < end; ++j) {
+            const std::size_t k = table.scored[j];
+            const std::uint32_t v = s.vertices[k];
+            const Eigen::Vector3f& n = mesh.normals[v];
+            if (!(n.dot(l) > o.minCosLight) || !shadow.unoccluded(mesh.positions[v], n)) continue;
+            partial[k] = table.weight[j] * coverageGain(table, j, angles);
+            lit[k] = 1;
+        }
+    });
+}
+
 Expected<ScoredLight> score(const model::Mesh& mesh, const samples::SampleStore& store, const ViewSamples& s,
-                            const Candidate& c, const SuggestOptions& o, int threads, GpuScorer* gpu) {
+                            const Candidate& c, const SuggestOptions& o, int threads, GpuScorer* gpu,
+                            const CoverageTable* coverage) {
     ScoredLight out;
     out.light = c;
     const Eigen::Vector3f l = c.world.cast<float>();
+    if (coverage) {  // the mean gain over the scored vertices
+        std::vector<float> partial(s.vertices.size(), 0.0f);
+        std::vector<std::uint8_t> lit(s.vertices.size(), 0);
+        scoreCoverage(mesh, s, *coverage, l, o, threads, partial, lit);
+        for (std::size_t k = 0; k < partial.size(); ++k) out.score += partial[k];
+        for (std::size_t k = 0; k < lit.size(); ++k) out.lit += lit[k];
+        // The weights sum to 1: the score is the footprint-weighted mean gain.
+        const double scored = static_cast<double>(std::max<std::size_t>(1, coverage->scored.size()));
+        out.lit = static_cast<std::size_t>(std::lround(out.lit * static_cast<double>(s.vertices.size()) / scored));
+        out.meanGainDeg = out.score * 180.0 / kPi;
+        return out;
+    }
     const LightOrder nearer = o.measure == SuggestMeasure::LightAngle ? nearerLights(store, l) : LightOrder{};
     std::vector<float> partial(s.vertices.size(), 0.0f);
     std::vector<std::uint8_t> lit(s.vertices.size(), 0);
@@ -246,7 +278,21 @@ Expected<ScoredLight> score(const model::Mesh& mesh, const samples::SampleStore&
     return out;
 }
 
+// `count` directions spread evenly over the zone of the lp hemisphere with z ≥ zMin (a golden
+// spiral, uniform in z: uniform on the sphere).
+std::vector<Eigen::Vector3d> spreadDirections(int count, double zMin) {
+    std::vector<Eigen::Vector3d> out;
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < count; ++i) {
+        const double z = zMin + (1.0 - zMin) * (i + 0.5) / count;
+        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        out.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    }
+    return out;
+}
+
 }  // namespace
+
 
 Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
                                       const model::Camera& view, const SuggestOptions& o,
@@ -258,14 +304,23 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         return fail("no vertex of the mesh is visible from the view (check its camera: `relume align`)");
     SuggestResult result;
     result.visible = s.vertices.size();
+    if (o.measure == SuggestMeasure::Coverage) gpu = nullptr;  // a CPU measure (suggest/coverage_measure.h)
     if (gpu)
         if (auto st = gpu->prepare(mesh, s); !st) return std::unexpected(st.error());
 
     std::vector<Candidate> toScore;
     std::vector<double> binVotes;
+    const bool limited = !std::isnan(o.minElevationDeg);
+    const double minZ = limited ? std::sin(o.minElevationDeg * kPi / 180.0) : -2.0;  // lp z of the limit
     if (candidates) {
         if (candidates->empty()) return fail("no candidate direction to rank");
-        toScore = *candidates;
+        for (const auto& c : *candidates) {
+            if (model::worldToLp(c.world, view).z() < minZ - 1e-9) ++result.leftOut;
+            else toScore.push_back(c);
+        }
+        if (toScore.empty())
+            return fail("every candidate direction lies below " + std::to_string(static_cast<int>(o.minElevationDeg)) +
+                        "° elevation, out of the lamp's reach");
         double gapSum = 0;
         for (std::size_t k = 0; k < s.vertices.size(); ++k) gapSum += largestGap(s, k).first;
         result.meanGapDeg = gapSum / static_cast<double>(s.vertices.size()) * 180.0 / kPi;
@@ -310,18 +365,72 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         std::vector<int> order(bins);
         for (int i = 0; i < bins; ++i) order[i] = i;
         std::sort(order.begin(), order.end(), [&](int x, int y) { return weight[x] > weight[y]; });
-        for (int i = 0; i < std::min(o.representatives, bins); ++i) {
+        // The heaviest bins' mean directions, each moved up to the lamp's reach if below it; a
+        // moved one that lands on an earlier representative (within 2°) gives way to the next bin.
+        for (int i = 0; i < bins && static_cast<int>(toScore.size()) < o.representatives; ++i) {
             const int b = order[i];
             if (!(weight[b] > 0) || sum[b].norm() < 1e-12) break;
-            toScore.push_back({sum[b].normalized(), "", -1});
+            Eigen::Vector3d lp = model::worldToLp(sum[b].normalized(), view);
+            const bool below = lp.z() < minZ;
+            if (below) {
+                const Eigen::Vector2d across(lp.x(), lp.y());
+                const double horizontal = std::sqrt(std::max(0.0, 1.0 - minZ * minZ));
+                const Eigen::Vector2d dir = across.norm() > 1e-12 ? Eigen::Vector2d(across.normalized()) : Eigen::Vector2d(1, 0);
+                lp = Eigen::Vector3d(horizontal * dir.x(), horizontal * dir.y(), minZ);
+            }
+            const Eigen::Vector3d world = model::lpToWorld(lp, view);
+            const bool repeats = std::any_of(toScore.begin(), toScore.end(), [&](const Candidate& c) {
+                return c.world.dot(world) > std::cos(2.0 * kPi / 180.0);
+            });
+            if (repeats) continue;
+            result.movedUp += below;
+            toScore.push_back({world, "", -1});
             binVotes.push_back(weight[b]);
         }
         if (toScore.empty()) return fail("no vertex of the view has an angular gap left to fill");
+        if (o.measure != SuggestMeasure::Reflection)
+            for (const Eigen::Vector3d& lp : spreadDirections(o.spreadCandidates, std::max(0.0, minZ))) {
+                const Eigen::Vector3d world = model::lpToWorld(lp, view);
+                const bool repeats = std::any_of(toScore.begin(), toScore.end(), [&](const Candidate& c) {
+                    return c.world.dot(world) > std::cos(2.0 * kPi / 180.0);
+                });
+                if (!repeats) toScore.push_back({world, "", -1});
+            }
+    }
+    std::optional<CoverageTable> coverage;
+    if (o.measure == SuggestMeasure::Coverage) {
+        std::vector<Eigen::Vector3f> probes;
+        for (const Eigen::Vector3d& lp : spreadDirections(o.coverageProbes, std::max(0.0, minZ)))
+            probes.push_back(model::lpToWorld(lp, view).cast<float>());
+        coverage = coverageTable(mesh, store, s, view.center().cast<float>(), std::move(probes),
+                                 static_cast<float>(o.minCosLight), o.coverageVertices, job.threads());
+        // Many candidates (the spread directions, a dome): ranked first without their cast shadows,
+        // and only the best `representatives` simulated with a shadow map, as the voted bins are.
+        if (static_cast<int>(toScore.size()) > o.representatives) {
+            std::vector<double> quick(toScore.size());
+            parallelRanges(toScore.size(), job.threads(), [&](std::size_t begin, std::size_t end) {
+                for (std::size_t i = begin; i < end; ++i)
+                    quick[i] = coverageScoreWithoutShadows(mesh, s, *coverage, toScore[i].world.cast<float>(),
+                                                           static_cast<float>(o.minCosLight));
+            });
+            std::vector<std::size_t> order(toScore.size());
+            for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+            std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return quick[a] > quick[b]; });
+            order.resize(static_cast<std::size_t>(o.representatives));
+            std::vector<Candidate> best;
+            std::vector<double> bestVotes;
+            for (std::size_t i : order) {
+                best.push_back(toScore[i]);
+                bestVotes.push_back(i < binVotes.size() ? binVotes[i] : 0.0);
+            }
+            toScore = std::move(best);
+            binVotes = std::move(bestVotes);
+        }
     }
     for (std::size_t i = 0; i < toScore.size(); ++i) {
         job.checkCancelled();
         job.report(0.1 + 0.9 * static_cast<double>(i) / toScore.size(), "simulating candidate lights");
-        auto sl = score(mesh, store, s, toScore[i], o, job.threads(), gpu);
+        auto sl = score(mesh, store, s, toScore[i], o, job.threads(), gpu, coverage ? &*coverage : nullptr);
         if (!sl) return std::unexpected(sl.error());
         if (i < binVotes.size()) sl->votes = binVotes[i];
         result.ranked.push_back(std::move(*sl));

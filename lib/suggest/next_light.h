@@ -8,6 +8,7 @@
 // (a dome), the candidates are scored instead.
 // Samples of every view's photos count. Directions are world-frame unit vectors towards the light.
 #include <Eigen/Core>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -35,17 +36,34 @@ enum class SuggestMeasure {
     // METHOD.md and the paper: the distance in θ = ∠(R, E) to the vertex's closest sample angle
     // (clamped to θ_max), summed over the vertices the candidate lights.
     Reflection,
+    // How much nearer the light brings each vertex's lit directions to a light that sampled it, on
+    // average over probe directions spread over the lamp's reach (suggest/coverage_measure.h),
+    // averaged over the visible vertices. Scored on the CPU.
+    Coverage,
 };
 
 struct SuggestOptions {
+    // pipeline::Session::suggestLight chooses Coverage for free suggestions unless asked otherwise.
     SuggestMeasure measure = SuggestMeasure::LightAngle;
     double margin = std::numbers::pi / 4;  // anchor θ_max = ∠(E, N) + margin
     int azimuthBins = 36, polarBins = 36;
     int representatives = 10;  // heaviest bins scored by simulation
+    // Without candidates, with the light measure: also this many directions spread evenly over the
+    // lamp's reach (a golden spiral above minElevationDeg, or the whole hemisphere facing the
+    // camera), scored beside the voted bins. The votes come from θ gaps; the light measure also
+    // wants lights that are far from every light taken, which no vertex's θ gap points at.
+    int spreadCandidates = 80;
+    // The coverage measure: its probe directions, and the most visible vertices it scores.
+    int coverageProbes = 128;
+    std::size_t coverageVertices = 30000;
     int shadowMapSize = 1024;
     int depthMapSize = 1024;
     double minCosLight = 0.05;  // a simulated sample needs N·L above this (as the projection)
     double minCosView = 0.2;    // a vertex votes and scores only when N·E is above this
+    // Where a lamp can be: at least this elevation in the view's frame (degrees above the plane
+    // through the object facing the camera; README "Next light"). A voted direction below it is
+    // moved up to it (same azimuth); candidates below it are left out. NaN: anywhere.
+    double minElevationDeg = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Candidate {
@@ -68,6 +86,9 @@ struct SuggestResult {
     std::vector<ScoredLight> ranked;  // best first
     std::size_t visible = 0;          // vertices of the view that vote and score
     double meanGapDeg = 0;            // mean largest gap of those vertices
+    // Out of the lamp's reach (SuggestOptions::minElevationDeg): voted directions moved up to the
+    // limit, and candidates left out.
+    std::size_t movedUp = 0, leftOut = 0;
 };
 
 struct ViewSamples;

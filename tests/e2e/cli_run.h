@@ -1,8 +1,10 @@
 #pragma once
-// The relume binary under test (RELUME_CLI, set by the test_cli target): run it, or run it and
-// parse its --json document, failing the test when it exits non-zero or prints no JSON.
+// The relume binary under test (RELUME_CLI, set by the test_cli target; $RELUME_TEST_CLI runs the
+// same tests against another build, e.g. an installed package or an earlier version): run it, or
+// run it and parse its --json document, failing the test when it exits non-zero or prints no JSON.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,7 +13,10 @@
 
 namespace relume::test {
 
-inline CliResult runRelume(const std::vector<std::string>& args) { return runCli(RELUME_CLI, args); }
+inline CliResult runRelume(const std::vector<std::string>& args) {
+    const char* other = std::getenv("RELUME_TEST_CLI");
+    return runCli(other && *other ? other : RELUME_CLI, args);
+}
 
 inline nlohmann::json relumeJson(const std::vector<std::string>& args) {
     auto r = runRelume(args);

@@ -239,7 +239,7 @@ TEST(Cli, BadInputGivesOneClearLineAndChangesNothing) {
 
     // A project from a newer Relume, and a corrupt manifest.
     std::string manifest = test::readText(p / "project.json");
-    const auto at = manifest.find("\"schema\": 1");
+    const auto at = manifest.find("\"schema\": 2");
     ASSERT_NE(at, std::string::npos);
     manifest.replace(at, 11, "\"schema\": 99");
     test::writeText(p / "project.json", manifest);

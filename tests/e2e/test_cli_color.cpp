@@ -3,6 +3,7 @@
 // again; a chart photo alone; the bad inputs of the issue each leave the project as it was.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "io/image_io.h"
@@ -109,36 +110,86 @@ TEST(CliColor, CalibratesAViewAppliesItAtTheNextFitAndTurnsItOff) {
     EXPECT_NE(text.out.find("colour: channel correction from charts/"), std::string::npos) << text.out;
 
     // The view's photos are re-projected with the correction: each kept sample is the corrected
-    // raw sample; corrected values of 1 or more cannot be stored and are dropped as saturated.
+    // raw sample, also where the gain of 2 lifts it above 1 (the samples keep that headroom), and
+    // no sample is lost to the correction.
     auto refit = relumeJson({"fit", c.p(), "--json"});
     EXPECT_EQ(refit["photos_projected"], 6);
+    for (const auto& counts : refit["sample_counts"]) EXPECT_EQ(counts["beyond_range"], 0) << counts;
     const auto after = storedSamples(c.project);
     ASSERT_EQ(after.size(), before.size());
-    std::size_t compared = 0, dropped = 0;
-    for (std::size_t k = 0; k < before.size(); ++k)
+    std::size_t compared = 0, aboveOne = 0;
+    for (std::size_t k = 0; k < before.size(); ++k) {
+        EXPECT_GE(after[k].rangeExponent(), 1) << "a red gain of 2 needs a range above 1";
         for (std::uint32_t v = 0; v < before[k].vertexCount(); ++v) {
             if (!before[k].has(v)) continue;
+            ASSERT_TRUE(after[k].has(v)) << "photo " << k << ", vertex " << v << ": lost to the correction";
             const auto& raw = before[k].rgb()[before[k].indexOf(v)];
-            double expected[3];
-            for (int ch = 0; ch < 3; ++ch)
-                expected[ch] = j["matrix"][ch][ch].get<double>() * raw[ch] / 65535.0 + j["offset"][ch].get<double>();
-            if (!after[k].has(v)) {
-                dropped += std::max({expected[0], expected[1], expected[2]}) >= 1.0 ? 1 : 1000000;
-                continue;
-            }
             const auto& corrected = after[k].rgb()[after[k].indexOf(v)];
-            for (int ch = 0; ch < 3; ++ch)
-                EXPECT_NEAR(corrected[ch] / 65535.0, std::clamp(expected[ch], 0.0, 1.0), 1e-4) << "vertex " << v;
+            for (int ch = 0; ch < 3; ++ch) {
+                const double expected = j["matrix"][ch][ch].get<double>() * raw[ch] / 65535.0 + j["offset"][ch].get<double>();
+                const double stored = corrected[ch] * after[k].rangeScale() / 65535.0;
+                EXPECT_NEAR(stored, std::max(expected, 0.0), 2e-4) << "vertex " << v;
+                aboveOne += expected >= 1.0;
+            }
             ++compared;
         }
+    }
     EXPECT_GT(compared, 500u);
-    EXPECT_LT(dropped, 1000000u) << "a sample vanished that the correction keeps in range";
+    EXPECT_GT(aboveOne, 0u) << "the case needs corrected values above 1";
 
     auto off = relumeJson({"color", c.p(), "--view", "front", "--off", "--json"});
     EXPECT_TRUE(off["removed"].get<bool>());
     EXPECT_TRUE(relumeJson({"info", c.p(), "--json"})["views"][0]["color"].is_null());
     const auto again = storedSamples(c.project);
     for (std::size_t k = 0; k < before.size(); ++k) EXPECT_EQ(again[k].rgb(), before[k].rgb()) << "photo " << k;
+}
+
+// A chart photo taken darker than the object's photos: gains of 2.5 (5 for red, with the cast).
+// Every sample the raw photos give is kept, corrected (saturation is judged on the raw pixels),
+// so the fit has what it had without the correction and the model the corrected brightness.
+TEST(CliColor, LargeGainsKeepEverySampleAndTheCorrectedBrightness) {
+    ColorProject c;
+    const auto raw = relumeJson({"fit", c.p(), "--json"});
+    const fs::path dark = writeChart(c.dir.path(), "dark", 0, 0.4);
+    const auto j = relumeJson({"color", c.p(), "--view", "front", "--chart", dark.string(), "--json"});
+    EXPECT_GT(j["matrix"][1][1].get<double>(), 2.2);
+    EXPECT_GT(j["matrix"][0][0].get<double>(), 4.4);
+    const auto corrected = relumeJson({"fit", c.p(), "--json"});
+    std::cout << "large gains: samples " << raw["samples"] << " raw, " << corrected["samples"] << " corrected; "
+              << "under-determined vertices " << raw["under_determined"] << " raw, " << corrected["under_determined"]
+              << " corrected\n";
+    // The model renders at the corrected brightness: the corrected control photos agree with it.
+    const auto v = relumeJson({"validate", c.p(), "--json"});
+    std::cout << "large gains: control PSNR " << v["mean_psnr_srgb"].get<double>() << " dB sRGB\n";
+    EXPECT_GT(v["mean_psnr_srgb"].get<double>(), 30.0);
+    EXPECT_EQ(corrected["samples"], raw["samples"]);
+    EXPECT_EQ(corrected["fitted"], raw["fitted"]);
+    EXPECT_EQ(corrected["under_determined"], raw["under_determined"]);
+    ASSERT_EQ(corrected["sample_counts"].size(), 6u);
+    for (std::size_t k = 0; k < 6; ++k) {
+        const auto& before = raw["sample_counts"][k];
+        const auto& after = corrected["sample_counts"][k];
+        EXPECT_EQ(after["beyond_range"], 0) << after;
+        EXPECT_EQ(after["saturated"], before["saturated"]) << "clipping is judged on the raw pixels";
+        EXPECT_EQ(after["kept"], before["kept"]);
+    }
+
+    // A chart far darker still (red gain 25): what the correction takes beyond the 16× the samples
+    // can hold is dropped, counted per photo, and named by `fit`.
+    const fs::path darker = writeChart(c.dir.path(), "darker", 0, 0.08);
+    ASSERT_EQ(runRelume({"color", c.p(), "--view", "front", "--chart", darker.string()}).exitCode, 0);
+    const auto beyond = relumeJson({"fit", c.p(), "--json"});
+    const auto text = runRelume({"fit", c.p()});
+    std::size_t named = 0;
+    for (const auto& counts : beyond["sample_counts"]) {
+        const std::size_t dropped = counts["saturated"].get<std::size_t>() + counts["beyond_range"].get<std::size_t>();
+        if (dropped < 10 || 100 * dropped <= counts["lit"].get<std::size_t>()) continue;
+        ++named;
+        const std::string line = "photo " + std::to_string(counts["photo"].get<int>()) + ": " + std::to_string(dropped) +
+                                 " of its " + std::to_string(counts["lit"].get<std::size_t>()) + " lit samples dropped";
+        EXPECT_NE(text.out.find(line), std::string::npos) << line << "\n" << text.out;
+    }
+    EXPECT_GT(named, 0u) << text.out;
 }
 
 TEST(CliColor, ChartOnlyMeasuresAPhotoWithoutAProject) {

@@ -76,8 +76,9 @@ TEST(CliDevice, GpuAndCpuFitsAgree) {
     EXPECT_NEAR(validateProjected["mean_psnr_srgb"].get<double>(), cpuPsnr, 1e-3);
 
     // `suggest` scored on the GPU and on the CPU: the same ranking and scores.
-    auto suggestCpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--json", "--device", "cpu"});
-    auto suggestGpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--json", "--device", "gpu"});
+    // (The light measure: the one whose scoring has a GPU twin.)
+    auto suggestCpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--measure", "light", "--json", "--device", "cpu"});
+    auto suggestGpu = relumeJson({"suggest", p.project.string(), "--view", "0", "--measure", "light", "--json", "--device", "gpu"});
     ASSERT_EQ(suggestCpu.size(), suggestGpu.size());
     ASSERT_FALSE(suggestCpu.empty());
     for (std::size_t i = 0; i < suggestCpu.size(); ++i) {

@@ -3,6 +3,7 @@
 // plot are written. (Its figures come from `relume bench --only guide`.)
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/mesh_io.h"
@@ -102,6 +103,39 @@ TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
     EXPECT_GE(r->with.psnrCommon, r->without.psnrCommon);
     EXPECT_GT(r->receivers, 1000u);
     EXPECT_GE(r->iterations, 2);
+}
+
+}  // namespace relume
+
+// The paper's loop with a hand-held lamp (issue: wrong results on the way a user works): free
+// suggestions, the lamp at the nearest of 300 reachable directions 3° off, on the bunny as
+// `relume bench --only guide --lamp hand --scene bunny` runs it. Its control PSNR at 10, 15 and 20
+// photos must beat the median of 5 random orders and the uniform order of the same directions
+// (measured: 29.27 / 33.43 / 34.63 dB against 24.21 / 31.79 / 33.74 random median and
+// 26.09 / 33.20 / 33.55 uniform; the suggestions the lamp followed before this issue gave
+// 24.79 / 26.22 / 26.50, the lamp landing a median 35.8° from them). On the dragon the same loop
+// beats both at 10 and 15 photos but not the uniform order at 20 (`relume bench`, README "Next light").
+namespace relume {
+
+TEST(GuideExperiment, HandHeldLoopBeatsRandomAndUniformOrdersOnTheBunny) {
+    test::TempDir dir;
+    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](pipeline::GuideExperimentSpec& spec) {
+        spec.lamp = pipeline::GuideExperimentSpec::Lamp::HandHeld;
+        spec.domeLights = 300;
+        spec.maxPhotos = 20;
+        spec.checkpoints = {10, 15, 20};
+        spec.allLights = false;
+    });
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->lamp, "hand-held");
+    EXPECT_LT(r->medianLampOffsetDeg, 8.0) << "the lamp follows the suggestions";
+    for (int photos : {10, 15, 20}) {
+        const double hand = r->psnrAt("hand-held", photos);
+        std::cout << photos << " photos: hand-held " << hand << " dB, random median " << r->psnrAt("random median", photos)
+                  << ", uniform " << r->psnrAt("uniform", photos) << "\n";
+        EXPECT_GT(hand, r->psnrAt("random median", photos)) << photos << " photos";
+        EXPECT_GT(hand, r->psnrAt("uniform", photos)) << photos << " photos";
+    }
 }
 
 }  // namespace relume

@@ -39,6 +39,17 @@ SampleScene makeSampleScene(int photos, unsigned seed, int centres) {
     return s;
 }
 
+samples::SampleStore withRangeExponents(const samples::SampleStore& store) {
+    samples::SampleStore out(store.vertexCount());
+    int e = 0;
+    for (const auto& p : store.photos()) {
+        out.add(samples::PhotoSamples::fromParts(p.photoId(), p.vertexCount(), p.cameraCenter(), p.light(), e, p.bits(),
+                                                 p.rgb()));
+        e = (e + 1) % (samples::kMaxRangeExponent + 1);
+    }
+    return out;
+}
+
 std::pair<double, std::size_t> momentDifference(const samples::Moments& a, const samples::Moments& b) {
     double worst = 0;
     std::size_t counts = 0;

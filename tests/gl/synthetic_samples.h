@@ -19,6 +19,10 @@ struct SampleScene {
 // `centres` distinct camera centres, cycled over the photos (a view each).
 SampleScene makeSampleScene(int photos, unsigned seed, int centres = 1);
 
+// The same samples read with range exponents 0, 1, 2, … kMaxRangeExponent in turn, photo by photo
+// (a colour correction's headroom, samples::PhotoSamples::rangeExponent).
+samples::SampleStore withRangeExponents(const samples::SampleStore& store);
+
 // The largest difference of any moment relative to the vertex's Σ w² (first), and the vertices
 // whose sample counts differ (second).
 std::pair<double, std::size_t> momentDifference(const samples::Moments& a, const samples::Moments& b);

@@ -39,6 +39,24 @@ TEST(GpuMoments, EqualTheCpuMomentsAndTheWholeRefitAgrees) {
     }
 }
 
+// Photos whose samples span more than 0..1 (a colour correction with gains above 1): the GPU
+// reads each photo's range as the CPU does.
+TEST(GpuMoments, PhotosWithARangeAboveOneAccumulateAsOnTheCpu) {
+    RELUME_REQUIRE_GL(ctx);
+    test::SampleScene scene = test::makeSampleScene(20, 11, 2);
+    scene.store = test::withRangeExponents(scene.store);
+    const auto cpu = samples::Moments::build(model::ReflectanceModel::CosCubic, scene.mesh, scene.store, 2);
+    auto accumulator = samples::GpuMoments::create(ctx);
+    ASSERT_TRUE(accumulator) << accumulator.error().message;
+    samples::Moments gpu;
+    ASSERT_TRUE(accumulator->build(model::ReflectanceModel::CosCubic, scene.mesh, scene.store, gpu));
+    expectSameMoments(cpu, gpu);
+    // And they are not the moments of the same codes read over 0..1.
+    const auto plain = samples::Moments::build(model::ReflectanceModel::CosCubic, scene.mesh,
+                                               test::makeSampleScene(20, 11, 2).store, 2);
+    EXPECT_GT(test::momentDifference(plain, cpu).first, 1e-3);
+}
+
 TEST(GpuMoments, ChunksGiveTheSameSums) {
     RELUME_REQUIRE_GL(ctx);
     const test::SampleScene scene = test::makeSampleScene(16, 4, 2);

@@ -41,6 +41,23 @@ void expectSameEquations(const samples::NormalEquations& cpu, const samples::Nor
 
 }  // namespace
 
+// Photos whose samples span more than 0..1: each photo's range read as the CPU reads it, with the
+// sRGB curve continued above 1 in the srgb domain.
+TEST(GpuNormalEquations, PhotosWithARangeAboveOneAccumulateAsOnTheCpu) {
+    RELUME_REQUIRE_GL(ctx);
+    auto builder = samples::GpuNormalEquations::create(ctx);
+    ASSERT_TRUE(builder) << builder.error().message;
+    auto scene = test::makeSampleScene(20, 7, 2);
+    scene.store = test::withRangeExponents(scene.store);
+    for (const auto domain : {model::FitDomain::Linear, model::FitDomain::Srgb}) {
+        samples::NormalEquations cpu, gpu;
+        cpu.rebuild(model::ReflectanceModel::Hsh2, domain, scene.mesh, scene.store, 2);
+        ASSERT_TRUE(builder->build(model::ReflectanceModel::Hsh2, domain, scene.mesh, scene.store, gpu, {}, Job::quiet(),
+                                   cpu.learnedBasis()));
+        expectSameEquations(cpu, gpu, "hsh2/" + std::string(model::domainName(domain)));
+    }
+}
+
 TEST(GpuNormalEquations, EveryModelAccumulatesAsTheCpuInBothDomains) {
     RELUME_REQUIRE_GL(ctx);
     auto builder = samples::GpuNormalEquations::create(ctx);

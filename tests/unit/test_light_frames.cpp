@@ -45,3 +45,24 @@ TEST(LightFrames, RejectsZeroAndNonFinite) {
     ASSERT_TRUE(d);
     EXPECT_NEAR(d->z(), 1.0, 1e-15);
 }
+
+// Light values are directions: huge components normalise without overflow (1e200 once stored
+// [0, 0, 0]), tiny ones are refused as zero, and a unit vector normalises to itself bit for bit
+// (what a project stores it reads back unchanged).
+TEST(LightFrames, NormalisationNeitherOverflowsNorDrifts) {
+    const std::pair<Eigen::Vector3d, Eigen::Vector3d> cases[] = {
+        {{1e200, 0, 0}, {1, 0, 0}},
+        {{0, 1e308, -1e308}, {0, M_SQRT1_2, -M_SQRT1_2}},
+        {{1e300, 1e300, 1e300}, Eigen::Vector3d::Constant(1 / std::sqrt(3.0))}};
+    for (const auto& [huge, expected] : cases) {
+        auto d = model::normalizedDirection(huge);
+        ASSERT_TRUE(d) << d.error().message;
+        EXPECT_LT((*d - expected).norm(), 1e-12) << huge.transpose();
+    }
+    EXPECT_FALSE(model::normalizedDirection({1e-300, 0, 0}));
+    EXPECT_FALSE(model::normalizedDirection({1e-7, 1e-7, 0}));
+    for (const Eigen::Vector3d& v : {Eigen::Vector3d(0.3, 0.4, 0.866), Eigen::Vector3d(-0.1, 0.2, 0.97)}) {
+        const Eigen::Vector3d unit = *model::normalizedDirection(v);
+        EXPECT_EQ(*model::normalizedDirection(unit), unit);
+    }
+}

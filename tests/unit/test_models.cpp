@@ -345,7 +345,7 @@ TEST(Models, TheLearnedModelLearnsItsBasisFromTheStoreAndAgainAsPhotosAccumulate
     for (int i = 0; i < 15; ++i) {
         auto photo = more.photos()[i];
         samples::PhotoSamples renumbered = samples::PhotoSamples::fromParts(
-            100 + i, mesh.vertexCount(), photo.cameraCenter(), photo.light(), photo.bits(), photo.rgb());
+            100 + i, mesh.vertexCount(), photo.cameraCenter(), photo.light(), 0, photo.bits(), photo.rgb());
         grown.add(renumbered);
         eq.add(mesh, grown.photos().back(), 2);
         EXPECT_EQ(eq.basisOutgrown(grown), grown.photos().size() >= 75) << grown.photos().size();

@@ -148,3 +148,42 @@ TEST(NextLight, WorksFromNoSampleAtAllAndRefusesAViewSeeingNothing) {
 
 }  // namespace
 }  // namespace relume
+
+// A lamp in the hand reaches the camera's side above the table: with the limit every suggestion
+// lies at or above it (those the vertices ask for below it moved up, and counted); without it the
+// same scene asks for lights behind the object. Candidates below the limit are left out.
+namespace relume {
+namespace {
+
+TEST(NextLightReach, SuggestionsStayAboveTheLowestElevationALampReaches) {
+    const Scene s = bunchedScene();
+    suggest::SuggestOptions free;
+    free.spreadCandidates = 0;  // the voted bins alone: where the vertices' gaps point
+    auto unlimited = suggest::suggestLights(s.mesh, s.store, s.camera, free);
+    ASSERT_TRUE(unlimited) << unlimited.error().message;
+    double lowest = 90;
+    for (const auto& r : unlimited->ranked)
+        lowest = std::min(lowest, model::azimuthElevation(model::worldToLp(r.light.world, s.camera)).elevationDeg);
+    EXPECT_LT(lowest, 10.0) << "the scene must ask for lights a lamp cannot reach";
+
+    suggest::SuggestOptions reach = free;
+    reach.minElevationDeg = 10;
+    auto limited = suggest::suggestLights(s.mesh, s.store, s.camera, reach);
+    ASSERT_TRUE(limited) << limited.error().message;
+    ASSERT_FALSE(limited->ranked.empty());
+    EXPECT_GT(limited->movedUp, 0u);
+    for (const auto& r : limited->ranked)
+        EXPECT_GE(model::azimuthElevation(model::worldToLp(r.light.world, s.camera)).elevationDeg, 10.0 - 1e-6);
+
+    const std::vector<suggest::Candidate> candidates = {
+        {model::lpToWorld(Eigen::Vector3d(0.99, 0, 0.1).normalized(), s.camera), "low", 0},
+        {model::lpToWorld(Eigen::Vector3d(0.6, -0.3, 0.7).normalized(), s.camera), "high", 1}};
+    auto ranked = suggest::suggestLights(s.mesh, s.store, s.camera, reach, candidates);
+    ASSERT_TRUE(ranked) << ranked.error().message;
+    EXPECT_EQ(ranked->leftOut, 1u);
+    ASSERT_EQ(ranked->ranked.size(), 1u);
+    EXPECT_EQ(ranked->ranked.front().light.name, "high");
+}
+
+}  // namespace
+}  // namespace relume

@@ -2,6 +2,7 @@
 
 #include "io/atomic_file.h"
 #include "io/project_file.h"
+#include "model/light.h"
 #include "support/test_support.h"
 #include "synth/shapes.h"
 
@@ -17,7 +18,7 @@ model::Project sampleProject() {
     ph.id = 7;
     ph.file = "photos/0007_a.jpg";
     ph.originalName = "a.jpg";
-    ph.light = Eigen::Vector3d(0, 0.6, 0.8);
+    ph.lightLp = Eigen::Vector3d(0, 0.6, 0.8);
     ph.role = model::PhotoRole::Control;
     ph.status = model::PhotoStatus::Projected;
     p.photos.push_back(ph);
@@ -38,7 +39,7 @@ TEST(ProjectFile, RoundTrip) {
     ASSERT_EQ(p->photos.size(), 1u);
     EXPECT_EQ(p->photos[0].role, model::PhotoRole::Control);
     EXPECT_EQ(p->photos[0].status, model::PhotoStatus::Projected);
-    EXPECT_LT((*p->photos[0].light - Eigen::Vector3d(0, 0.6, 0.8)).norm(), 1e-12);
+    EXPECT_LT((*p->photos[0].lightLp - Eigen::Vector3d(0, 0.6, 0.8)).norm(), 1e-12);
     EXPECT_EQ(p->settings.model, model::ReflectanceModel::Cubic);
     EXPECT_FALSE(p->settings.propagation.enabled);
     EXPECT_EQ(p->settings.propagation.maxNormalAngleDeg, 20);
@@ -109,4 +110,60 @@ TEST(AtomicFile, FullDiskKeepsTheOldContent) {
     ASSERT_FALSE(st);
     EXPECT_NE(st.error().message.find("m.json"), std::string::npos);
     EXPECT_EQ(test::readText(dir / "small" / "m.json"), "{\"ok\":1}");
+}
+
+// Schema 1 kept world lights: they are read into the view's frame at the pose the view has.
+// Schema 2 keeps the view-frame light and the sphere highlights it came from.
+TEST(ProjectFile, LightsAreKeptInTheViewsFrameAndSchemaOneIsRead) {
+    test::TempDir dir;
+    model::Project p = sampleProject();
+    p.photos[0].lightLp = Eigen::Vector3d(0.6, 0, 0.8);
+    p.photos[0].lightSource = model::LightSource::Sphere;
+    p.photos[0].highlights = {Eigen::Vector2d(12.25, 30.5), std::nullopt};
+    auto j = io::projectToJson(p);
+    EXPECT_EQ(j["schema"], 2);
+    const auto world = model::lpToWorld(Eigen::Vector3d(0.6, 0, 0.8), p.views[0].camera);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["photos"][0]["light"][k].get<double>(), world[k], 1e-12) << "for scripts";
+    test::writeText(dir / "project.json", j.dump());
+    auto back = io::loadProject(dir.path());
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(*back->photos[0].lightLp, Eigen::Vector3d(0.6, 0, 0.8));
+    ASSERT_EQ(back->photos[0].highlights.size(), 2u);
+    EXPECT_EQ(*back->photos[0].highlights[0], Eigen::Vector2d(12.25, 30.5));
+    EXPECT_FALSE(back->photos[0].highlights[1]);
+
+    j["schema"] = 1;
+    j["photos"][0].erase("light_lp");
+    test::writeText(dir / "project.json", j.dump());
+    auto old = io::loadProject(dir.path());
+    ASSERT_TRUE(old) << old.error().message;
+    EXPECT_LT((*old->photos[0].lightLp - Eigen::Vector3d(0.6, 0, 0.8)).norm(), 1e-12);
+}
+
+// A manifest from elsewhere cannot make Relume read or write outside the project folder.
+TEST(ProjectFile, PathsAndNamesFromTheManifestStayInsideTheProject) {
+    test::TempDir dir;
+    const auto good = io::projectToJson(sampleProject());
+    auto refused = [&](nlohmann::json j, const std::string& text) {
+        test::writeText(dir / "project.json", j.dump());
+        auto p = io::loadProject(dir.path());
+        ASSERT_FALSE(p);
+        EXPECT_NE(p.error().message.find(text), std::string::npos) << p.error().message;
+    };
+    for (const char* file : {"../outside.jpg", "/etc/passwd", "photos/../../x.jpg"}) {
+        auto j = good;
+        j["photos"][0]["file"] = file;
+        refused(j, "not a path inside the project folder");
+    }
+    auto mesh = good;
+    mesh["mesh"]["file"] = "../../m.ply";
+    refused(mesh, "the mesh file");
+    for (const char* name : {"../../evil", "/abs", "a/b", "..", ""}) {
+        auto j = good;
+        j["views"][0]["name"] = name;
+        refused(j, "view name");
+    }
+    auto twice = good;
+    twice["views"].push_back(twice["views"][0]);
+    refused(twice, "two views are named");
 }

@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
 #include "io/camera_json.h"
 #include "io/image_io.h"
 #include "io/lp_file.h"
 #include "io/mesh_io.h"
+#include "model/light.h"
+#include "pipeline/light_detection.h"
 #include "pipeline/session.h"
 #include "support/test_support.h"
 #include "synth/acquisition.h"
@@ -128,12 +133,17 @@ TEST(Session, ReadOnlyAndFullFoldersFailCleanly) {
         ASSERT_TRUE(s) << s.error().message;
     }
     ASSERT_TRUE(ro.remountReadOnly());
-    auto s = pipeline::Session::open(f.dir / "ro" / "p.relume");
-    ASSERT_TRUE(s);
-    const auto before = test::snapshot(s->folder());
+    // Writing needs the project's lock, which a read-only medium cannot hold: refused up front.
+    const auto before = test::snapshot(f.dir / "ro" / "p.relume");
+    auto w = pipeline::Session::open(f.dir / "ro" / "p.relume");
+    ASSERT_FALSE(w);
+    EXPECT_NE(w.error().message.find("writable"), std::string::npos) << w.error().message;
+    // Read, it opens; a change is refused and nothing is written.
+    auto s = pipeline::Session::open(f.dir / "ro" / "p.relume", {.write = false});
+    ASSERT_TRUE(s) << s.error().message;
     auto v = s->addView(f.view, "front");
     ASSERT_FALSE(v);
-    EXPECT_NE(v.error().message.find("project.json"), std::string::npos) << v.error().message;
+    EXPECT_NE(v.error().message.find("opened for reading"), std::string::npos) << v.error().message;
     EXPECT_TRUE(s->project().views.empty());
     EXPECT_EQ(test::snapshot(s->folder()), before);
 
@@ -148,4 +158,43 @@ TEST(Session, ReadOnlyAndFullFoldersFailCleanly) {
     auto added = p->addPhotos(0, f.files.fitPhotos, {std::nullopt, f.files.lights}, model::PhotoRole::Fit);
     ASSERT_FALSE(added) << "six photos should not fit where two do";
     EXPECT_EQ(test::snapshot(p->folder()), beforeFull);
+}
+
+// A light is kept as measured, in its view's frame: a new pose turns its world direction with the
+// camera, and a sphere light is read again from its highlight through the new intrinsics.
+TEST(Session, LightsFollowTheirViewsCamera) {
+    Fixture f;
+    auto s = f.project();
+    const pipeline::LightSource lp{std::nullopt, f.files.lights};
+    ASSERT_TRUE(s.addPhotos(0, {f.files.fitPhotos[0]}, lp, model::PhotoRole::Fit));
+    const Eigen::Vector3d lightLp = *s.project().photos[0].lightLp;
+    model::Camera turned = f.view;
+    const Eigen::Matrix3d turn(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()));
+    turned.R = f.view.R * turn;  // the camera turned about the world's y axis
+    ASSERT_TRUE(s.setCamera(0, turned, "test"));
+    EXPECT_EQ(*s.project().photos[0].lightLp, lightLp);
+    const Eigen::Vector3d world = *model::worldLight(s.project(), s.project().photos[0]);
+    EXPECT_LT((world - turn.transpose() * model::lpToWorld(lightLp, f.view)).norm(), 1e-12);
+
+    // A sphere light (as a detection stores it: its highlight on the view's sphere): its direction
+    // follows a change of focal.
+    const fs::path folder = s.folder();
+    auto j = nlohmann::json::parse(test::readText(folder / "project.json"));
+    j["views"][0]["spheres"] = {{{"center", {70, 60}}, {"radius", 12}, {"ellipse", nullptr}}};
+    j["photos"][0]["light_source"] = "sphere";
+    j["photos"][0]["light_highlights"] = {{66, 57}};
+    test::writeText(folder / "project.json", j.dump());
+    auto sphere = pipeline::Session::open(folder);
+    ASSERT_TRUE(sphere) << sphere.error().message;
+    model::Camera longer = turned;
+    longer.fx *= 1.2, longer.fy *= 1.2;
+    ASSERT_TRUE(sphere->setCamera(0, longer, "test"));
+    const auto expected = pipeline::lightFromHighlights({Eigen::Vector2d(66, 57)}, sphere->project().views[0].spheres, longer);
+    ASSERT_TRUE(expected);
+    EXPECT_LT((*sphere->project().photos[0].lightLp - *expected).norm(), 1e-12);
+    const auto atTurned = pipeline::lightFromHighlights({Eigen::Vector2d(66, 57)}, sphere->project().views[0].spheres, turned);
+    EXPECT_GT((*expected - *atTurned).norm(), 1e-3) << "the case needs the focal to matter";
+    auto reopened = pipeline::Session::open(folder);
+    ASSERT_TRUE(reopened);
+    EXPECT_LT((*reopened->project().photos[0].lightLp - *expected).norm(), 1e-12);
 }
