@@ -198,11 +198,11 @@ Status runValidate(const ValidateArgs& a, const GlobalOptions& g) {
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
     const fs::path defaultMaps = io::cacheFolder(a.project) / "validation";
-    if (auto st = s->checkOutput(a.maps, "--maps", defaultMaps); !st) return st;
+    const fs::path maps = a.maps.empty() ? defaultMaps : fs::path(a.maps);
+    if (auto st = s->checkOutput(maps, "--maps", defaultMaps); !st) return st;
     const Job job = makeJob(g);
     auto fit = s->fit(job);
     if (!fit) return std::unexpected(fit.error());
-    const fs::path maps = a.maps.empty() ? defaultMaps : fs::path(a.maps);
     auto report = pipeline::validate(*s, *fit, maps, job);
     if (!report) return std::unexpected(report.error());
     if (a.json) {
@@ -225,7 +225,9 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
     auto opened = openProject(a.project, Access::Read, g);
     if (!opened) return std::unexpected(opened.error());
     auto& s = opened->session;
-    if (auto st = s->checkOutput(a.image, "--image", io::cacheFolder(a.project) / "coverage"); !st) return st;
+    const fs::path defaultImages = io::cacheFolder(a.project) / "coverage";
+    if (auto st = s->checkOutput(a.image.empty() ? defaultImages : fs::path(a.image), "--image", defaultImages); !st)
+        return st;
     auto selected = selectViews(*s, a.view);
     if (!selected) return std::unexpected(selected.error());
     const std::vector<int>& views = *selected;

@@ -87,7 +87,7 @@ Expected<LpFile> parseLp(const std::string& text, const std::string& sourceName)
         if (!unit)
             return fail(sourceName + ": line " + std::to_string(lineNo) + ": the light for " + path + ": " +
                         unit.error().message);
-        lp.entries.push_back({path, baseNameOf(path), *unit, d.norm()});
+        lp.entries.push_back({path, baseNameOf(path), *unit, d.stableNorm()});
     }
     if (declared < 0) return fail(sourceName + ": the file is empty (expected a count line)");
     lp.declaredCount = declared;

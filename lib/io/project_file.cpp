@@ -396,7 +396,10 @@ Status checkOutputPath(const fs::path& projectFolder, const fs::path& output, co
     const std::string where = "; write it outside the project's manifest, mesh/, photos/, charts/ and cache/";
     if (hardLinkedIntoProject(out, project)) return fail(refused + "a file of the project (a hard link to it)" + where);
     if (!within(out, project) && out != project) return {};
-    if (!allowed.empty() && (out == resolved(allowed) || within(out, resolved(allowed)))) return {};
+    // The command's own folder, as long as it really lies in the cache (not, through a link placed
+    // there, in photos/).
+    const fs::path own = allowed.empty() ? fs::path() : resolved(allowed);
+    if (!own.empty() && within(own, project / "cache") && (out == own || within(out, own))) return {};
     const std::string part = ownPart(out == project ? fs::path(".") : out.lexically_relative(project));
     if (part.empty()) return {};
     return fail(refused + part + " of " + projectFolder.string() + where);

@@ -45,8 +45,9 @@ constexpr const char* kLockName = "project.lock";
 // Refuses an output path that a command would write (a file, or a folder it writes into) when it
 // lands on the project's own files: the project folder itself, the manifest (and its temporary
 // copies), the lock, mesh/, photos/, charts/ or cache/, also through symbolic or hard links. Other
-// paths inside the project folder are the user's own. `allowed`: a folder inside the project the
-// command writes by default (cache/validation for error maps), where it may also be asked to.
+// paths inside the project folder are the user's own. `allowed`: a folder in the project's cache
+// that the command writes by default (cache/validation for error maps), where it may also be asked
+// to (check the default path too: a link there is followed).
 // `option` names the output in the message ("--ply").
 Status checkOutputPath(const std::filesystem::path& projectFolder, const std::filesystem::path& output,
                        const std::string& option, const std::filesystem::path& allowed = {});

@@ -67,10 +67,14 @@ std::optional<LockHolder> parseHolder(const std::string& text) {
     const auto j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_discarded() || !j.is_object()) return std::nullopt;
     LockHolder h;
-    h.pid = j.value("pid", 0L);
-    h.command = j.value("command", "");
-    h.host = j.value("host", "");
-    h.since = j.value("since", "");
+    try {
+        h.pid = j.value("pid", 0L);
+        h.command = j.value("command", "");
+        h.host = j.value("host", "");
+        h.since = j.value("since", "");
+    } catch (const nlohmann::json::exception&) {
+        return std::nullopt;  // not a holder this Relume wrote
+    }
     return h;
 }
 

@@ -113,7 +113,9 @@ void vertexError(model::ReflectanceModel m, model::FitDomain d, const std::vecto
             for (int c = 0; c < 3; ++c) {
                 float p = std::clamp(predicted[c], 0.0f, 1.0f);
                 if (d == model::FitDomain::Linear) p = model::linearToSrgb(p);
-                e.squared[samples[i].photo] += (p - measured[c]) * (p - measured[c]);
+                // As shown: a colour correction's values above 1 are white, as the prediction is.
+                const double shown = std::min(measured[c], 1.0);
+                e.squared[samples[i].photo] += (p - shown) * (p - shown);
                 ++e.values[samples[i].photo];
             }
         }

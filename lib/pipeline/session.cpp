@@ -55,16 +55,18 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     auto loaded = io::loadMesh(meshFile);
     if (!loaded) return std::unexpected(loaded.error());
     const bool created = !fs::exists(folder, ec);
-    fs::create_directories(folder / "mesh", ec);
+    fs::create_directories(folder, ec);
     if (ec) return fail(folder.string() + ": cannot create the project folder (" + ec.message() + ")");
     Session s;
     s.m_folder = folder;
-    if (auto lock = io::ProjectLock::acquire(folder, options.command, options.waitSeconds); lock) {
-        s.m_lock.emplace(std::move(*lock));
-    } else {
-        if (created) fs::remove_all(folder, ec);
-        return std::unexpected(lock.error());
-    }
+    // Held from here: a second `new` of the same folder waits, then finds the first's project.
+    // Without the lock, another process is making this project: its folder is left to it.
+    auto lock = io::ProjectLock::acquire(folder, options.command, options.waitSeconds);
+    if (!lock) return std::unexpected(lock.error());
+    s.m_lock.emplace(std::move(*lock));
+    if (fs::exists(folder / io::kManifestName, ec))
+        return fail(folder.string() + " already exists; choose a new project name or remove it");
+    fs::create_directories(folder / "mesh", ec);
     s.m_project.name = folder.stem().string();
     s.m_project.meshFile = "mesh/" + meshFile.filename().string();
     s.m_project.meshOriginalName = meshFile.filename().string();
@@ -76,9 +78,13 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     s.updateBasisFrame();
     Status st = io::copyFileAtomic(meshFile, folder / s.m_project.meshFile);
     if (st) st = s.save();
-    if (!st) {
-        if (created) fs::remove_all(folder, ec);
-        else fs::remove_all(folder / "mesh", ec);
+    if (!st) {  // as it was: no folder, or the empty one it was given
+        if (created) {
+            fs::remove_all(folder, ec);
+        } else {
+            fs::remove_all(folder / "mesh", ec);
+            fs::remove(folder / io::kLockName, ec);
+        }
         return std::unexpected(st.error());
     }
     return s;
@@ -443,11 +449,6 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         summary.notes.push_back(requireAligned(static_cast<int>(v)).error().message + "; its " +
                                 std::to_string(unaligned[v]) + " fit photo(s) are left out until then");
     }
-    if (todo.empty() && summary.photosUnaligned > 0) {
-        std::string all;
-        for (const auto& n : summary.notes) all += (all.empty() ? "" : "; ") + n;
-        return fail("no fit photo can be used: " + all);
-    }
     bool statusChanged = false;
     for (std::size_t k = 0; k < todo.size(); ++k) {
         job.checkCancelled();
@@ -495,6 +496,11 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
                                       const fit::FitOptions& options) {
     auto s = updateSamples(job);
     if (!s) return std::unexpected(s.error());
+    if (s->photosUsed == 0 && s->photosUnaligned > 0) {  // a model of nothing would look like a result
+        std::string all;
+        for (const auto& n : s->notes) all += (all.empty() ? "" : "; ") + n;
+        return fail("no fit photo can be used: " + all);
+    }
     if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     withdrawBorrowed(job.threads());
     job.report(0.0, "fitting");

@@ -269,8 +269,8 @@ public:
     // Brings the sample store up to date for every fit photo with a light: loads valid cache
     // entries, projects the others (and caches them). Photos that cannot be read are marked
     // failed in the manifest, with the reason. Photos of a view whose pose is a placeholder
-    // (viewAligned false) are left out, with a note; when they are all the fit photos there are,
-    // it fails, naming the views to align.
+    // (viewAligned false) are left out, with a note (fit fails when they are all the fit photos
+    // there are, naming the views to align).
     Expected<FitSummary> updateSamples(const Job& job = Job::quiet());
     // Whether the view's camera is placed relative to the mesh (not a placeholder made from a
     // photo alone, model::poseAligned); only such views feed the fit, suggestions and validation.

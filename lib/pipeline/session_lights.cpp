@@ -49,9 +49,15 @@ Status Session::setSpheres(int view, std::vector<model::SphereOutline> spheres) 
             return fail("a sphere outline must have a positive radius and its centre inside the " +
                         std::to_string(cam.width) + "×" + std::to_string(cam.height) + " photo");
     const auto before = m_project.views[view].spheres;
+    const std::vector<model::Photo> photosBefore = m_project.photos;
     m_project.views[view].spheres = std::move(spheres);
+    // The highlights were found inside the old outlines: they cannot be read through the new ones
+    // (a new focal then keeps the light as it is; `relume lights` finds them again).
+    for (auto& p : m_project.photos)
+        if (p.view == view) p.highlights.clear();
     if (auto st = save(); !st) {
         m_project.views[view].spheres = before;
+        m_project.photos = photosBefore;
         return st;
     }
     m_momentsValid = false;  // the masks changed: projections are recomputed (cache keys differ)

@@ -404,9 +404,10 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
             probes.push_back(model::lpToWorld(lp, view).cast<float>());
         coverage = coverageTable(mesh, store, s, view.center().cast<float>(), std::move(probes),
                                  static_cast<float>(o.minCosLight), o.coverageVertices, job.threads());
-        // Many candidates (the spread directions, a dome): ranked first without their cast shadows,
-        // and only the best `representatives` simulated with a shadow map, as the voted bins are.
-        if (static_cast<int>(toScore.size()) > o.representatives) {
+        // The voted bins and the spread directions: ranked first without their cast shadows, and
+        // only the best `representatives` simulated with a shadow map, as the bins alone were.
+        // Candidates the user gives are all simulated (each is an answer the user wants ranked).
+        if (!candidates && static_cast<int>(toScore.size()) > o.representatives) {
             std::vector<double> quick(toScore.size());
             parallelRanges(toScore.size(), job.threads(), [&](std::size_t begin, std::size_t end) {
                 for (std::size_t i = begin; i < end; ++i)

@@ -202,6 +202,11 @@ TEST(CliFlows, ViewFromAPhotoThenSphereLightsThenPointPairs) {
     const auto validate = runRelume({"validate", p});
     EXPECT_EQ(validate.exitCode, 1);
     EXPECT_NE(validate.err.find("not aligned"), std::string::npos) << validate.err;
+    // Another view, placed but without photos: its suggestions are not held up by the first's.
+    run({"add-view", p, "--camera", s.files.camera.string(), "--name", "side"});
+    const auto side = runRelume({"suggest", p, "--view", "side"});
+    EXPECT_EQ(side.exitCode, 0) << side.err;
+    EXPECT_NE(side.err.find("first set"), std::string::npos) << side.err;
 
     // The picks found the camera (and its focal): the lights turned with it, and were read again
     // through the new focal.

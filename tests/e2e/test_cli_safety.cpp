@@ -106,6 +106,10 @@ TEST(CliSafety, OutputsNeverLandOnTheProjectsOwnFiles) {
     EXPECT_EQ(ok.exitCode, 0) << ok.err;
     EXPECT_EQ(runRelume({"validate", ps, "--maps", (p / "cache" / "validation").string()}).exitCode, 0);
     EXPECT_EQ(runRelume({"info", ps}).exitCode, 0) << "the project still opens";
+    // A default output folder that a link sends into photos/ is refused too.
+    fs::remove_all(p / "cache" / "coverage");
+    fs::create_directory_symlink(p / "photos", p / "cache" / "coverage");
+    expectRefused(p, {"coverage", ps, "--view", "front"}, "its photos/ folder");
 }
 
 TEST(CliSafety, ViewNamesAreNamesNotPaths) {
@@ -222,6 +226,18 @@ TEST(CliSafety, ABusyProjectNamesItsHolderAndADeadOneIsTakenOver) {
                       "is being changed by \"relume fit busy.relume\" (pid " + std::to_string(::getpid()));
         // Readers do not wait for writers.
         EXPECT_EQ(runRelume({"info", ps}).exitCode, 0);
+    }
+    {
+        // A `new` into a folder another process is making is refused and leaves it to that process.
+        const fs::path other = scene().dir / "being-made.relume";
+        fs::create_directories(other);
+        auto held = io::ProjectLock::acquire(other, "relume new being-made.relume", 0);
+        ASSERT_TRUE(held);
+        const auto before = test::snapshot(other);
+        const auto r = runRelume({"--wait", "0.2", "new", other.string(), "--mesh", scene().files.mesh.string()});
+        EXPECT_EQ(r.exitCode, 1);
+        EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+        EXPECT_EQ(test::snapshot(other), before);
     }
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);

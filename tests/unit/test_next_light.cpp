@@ -185,5 +185,29 @@ TEST(NextLightReach, SuggestionsStayAboveTheLowestElevationALampReaches) {
     EXPECT_EQ(ranked->ranked.front().light.name, "high");
 }
 
+// The coverage measure: free suggestions above the limit, and every candidate given ranked (the
+// quick first ranking only thins the spread directions and voted bins).
+TEST(NextLightReach, TheCoverageMeasureRanksEveryCandidateGiven) {
+    const Scene s = bunchedScene();
+    suggest::SuggestOptions o;
+    o.measure = suggest::SuggestMeasure::Coverage;
+    o.minElevationDeg = 10;
+    auto free = suggest::suggestLights(s.mesh, s.store, s.camera, o);
+    ASSERT_TRUE(free) << free.error().message;
+    EXPECT_EQ(free->ranked.size(), static_cast<std::size_t>(o.representatives));
+    for (const auto& r : free->ranked)
+        EXPECT_GE(model::azimuthElevation(model::worldToLp(r.light.world, s.camera)).elevationDeg, 10.0 - 1e-6);
+    for (const auto& l : s.lights) EXPECT_GT(angleDeg(free->ranked.front().light.world, l), 30.0);
+    std::vector<suggest::Candidate> dome;
+    for (int i = 0; i < 14; ++i) {
+        const double a = 2 * std::numbers::pi * i / 14;
+        dome.push_back({model::lpToWorld(Eigen::Vector3d(0.6 * std::cos(a), 0.6 * std::sin(a), 0.8), s.camera),
+                        "dome " + std::to_string(i), i});
+    }
+    auto ranked = suggest::suggestLights(s.mesh, s.store, s.camera, o, dome);
+    ASSERT_TRUE(ranked) << ranked.error().message;
+    EXPECT_EQ(ranked->ranked.size(), dome.size());
+}
+
 }  // namespace
 }  // namespace relume

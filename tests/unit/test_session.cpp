@@ -197,4 +197,10 @@ TEST(Session, LightsFollowTheirViewsCamera) {
     auto reopened = pipeline::Session::open(folder);
     ASSERT_TRUE(reopened);
     EXPECT_LT((*reopened->project().photos[0].lightLp - *expected).norm(), 1e-12);
+    // New outlines: the highlights found in the old ones no longer pair with them; a new focal
+    // then keeps the light (relume lights finds it again).
+    ASSERT_TRUE(reopened->setSpheres(0, {model::SphereOutline::circle({50, 40}, 10)}));
+    EXPECT_TRUE(reopened->project().photos[0].highlights.empty());
+    ASSERT_TRUE(reopened->setCamera(0, turned, "test"));
+    EXPECT_LT((*reopened->project().photos[0].lightLp - *expected).norm(), 1e-12);
 }
