@@ -56,13 +56,14 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
                                          m_gpuScorer ? &*m_gpuScorer : nullptr);
     if (!result) return std::unexpected(result.error());
     report.result = std::move(*result);
-    const auto limit = std::to_string(static_cast<int>(std::lround(options.minElevationDeg)));
+    // (Without a limit nothing is moved or left out.)
+    const auto limit = [&] { return std::to_string(static_cast<int>(std::lround(options.minElevationDeg))); };
     if (report.result.movedUp > 0)
         report.notes.push_back(std::to_string(report.result.movedUp) + " of the directions the vertices ask for lie below " +
-                               limit + "° elevation, out of a lamp's reach: moved up to " + limit +
+                               limit() + "° elevation, out of a lamp's reach: moved up to " + limit() +
                                "° (--min-elevation sets the limit)");
     if (report.result.leftOut > 0)
-        report.notes.push_back(std::to_string(report.result.leftOut) + " candidate(s) below " + limit +
+        report.notes.push_back(std::to_string(report.result.leftOut) + " candidate(s) below " + limit() +
                                "° elevation left out (--min-elevation sets the limit)");
     return report;
 }

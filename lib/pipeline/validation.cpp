@@ -53,8 +53,7 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
     }
     for (std::size_t v = 0; v < unaligned.size(); ++v)
         if (unaligned[v])
-            report.notes.push_back(session.requireAligned(static_cast<int>(v)).error().message + "; its " +
-                                   std::to_string(unaligned[v]) + " control photo(s) are left out until then");
+            report.notes.push_back(session.unalignedNote(static_cast<int>(v), unaligned[v], "control"));
     if (controls.empty() && !report.notes.empty()) return fail("no control photo can be used: " + report.notes.front());
     if (controls.empty())
         return fail("the project has no control photo with a light; add some with `relume add-photo --control`");

@@ -29,6 +29,10 @@ inline Eigen::Vector3f reflectedEye(const Eigen::Vector3f& p, const Eigen::Vecto
     return {twice * n.x() - e.x(), twice * n.y() - e.y(), twice * n.z() - e.z()};
 }
 
+// The linear value of one 16-bit code of a photo's samples: 2^e / 65535, once per photo rather
+// than a division per sample (exactly 1.0 / 65535.0 for e = 0, as it always was).
+double sampleUnit(const PhotoSamples& photo) { return photo.rangeScale() / 65535.0; }
+
 // The 19 sums of one vertex while its samples stream past; added to the store once. Kept in
 // 4-wide vectors (GCC vector extensions: AVX2 registers where the clone allows, pairs of SSE2
 // registers otherwise) so that a sample costs five multiply-adds, not nineteen.
@@ -40,8 +44,8 @@ struct Accumulator {
     Double4 t[3]{};            // Σ w y_c x^k, k = 0..3
     std::uint32_t count = 0;
 
-    // scale: the photo's PhotoSamples::rangeScale (1 for most photos).
-    void add(float x, float nl, const Rgb16& rgb, bool cosine, double sign, double scale) {
+    // unit: the linear value of one 16-bit code of the photo (sampleUnit).
+    void add(float x, float nl, const Rgb16& rgb, bool cosine, double sign, double unit) {
         const double w = cosine ? std::max(nl, 0.0f) : 1.0f;
         const double x1 = x, x2 = x1 * x1, x3 = x2 * x1, x4 = x2 * x2;  // a shallow tree
         const Double4 low = {1.0, x1, x2, x3};
@@ -49,7 +53,7 @@ struct Accumulator {
         const double w2 = sign * w * w;
         sLow += w2 * low;
         sHigh += w2 * high;
-        const double ws = w * sign * (scale / 65535.0);
+        const double ws = w * sign * unit;
         for (int ch = 0; ch < 3; ++ch) t[ch] += (ws * rgb[ch]) * low;
         count += sign > 0 ? 1u : static_cast<std::uint32_t>(-1);
     }
@@ -76,7 +80,7 @@ struct PhotoView {
     const Rgb16* rgb;
     Eigen::Vector3f light;
     std::uint32_t group;  // index of its camera centre
-    double scale;         // PhotoSamples::rangeScale
+    double unit;          // sampleUnit of the photo
 };
 
 struct PhotoGroups {
@@ -112,7 +116,7 @@ void buildRange(const model::Mesh& mesh, const PhotoGroups& groups, bool cosine,
                     word &= word - 1;
                     const std::size_t i = v - block;
                     acc[i].add(dot3(photo.light, refl[i]), dot3(mesh.normals[v], photo.light), photo.rgb[index++],
-                               cosine, +1.0, photo.scale);
+                               cosine, +1.0, photo.unit);
                 }
             }
         }
@@ -128,10 +132,11 @@ void Moments::accumulate(const model::Mesh& mesh, const PhotoSamples& photo, std
     const Eigen::Vector3f l = photo.light();
     const bool cosine = m_model == model::ReflectanceModel::CosCubic;
     const Rgb16* rgb = photo.rgb().data();
+    const double unit = sampleUnit(photo);
     forEachKept(photo, begin, end, [&](std::uint32_t v, std::size_t i) {
         const Eigen::Vector3f& n = mesh.normals[v];
         Accumulator a;
-        a.add(dot3(l, reflectedEye(mesh.positions[v], n, c)), dot3(n, l), rgb[i], cosine, sign, photo.rangeScale());
+        a.add(dot3(l, reflectedEye(mesh.positions[v], n, c)), dot3(n, l), rgb[i], cosine, sign, unit);
         a.addTo(m_moments[v], m_counts[v]);
     });
 }
@@ -157,7 +162,7 @@ void Moments::addBorrowed(const model::Mesh& mesh, const SampleStore& store, con
             const Eigen::Vector3f& n = mesh.normals[b.origin];
             Accumulator a;
             a.add(dot3(photo.light(), reflectedEye(mesh.positions[b.origin], n, photo.cameraCenter())),
-                  dot3(n, photo.light()), photo.rgb()[photo.indexOf(b.origin)], cosine, sign, photo.rangeScale());
+                  dot3(n, photo.light()), photo.rgb()[photo.indexOf(b.origin)], cosine, sign, sampleUnit(photo));
             a.addTo(m_moments[b.vertex], m_counts[b.vertex]);
         });
     });
@@ -214,7 +219,7 @@ void Moments::rebuild(model::ReflectanceModel model, const model::Mesh& mesh, co
     for (std::size_t p : accumulationOrder(store))
         groups.photos.push_back(
             {photos[p].bits().data(), photos[p].rank().data(), photos[p].rgb().data(), photos[p].light(), groupOf[p],
-             photos[p].rangeScale()});
+             sampleUnit(photos[p])});
     parallelRanges(
         m_moments.size(), threads,
         [&](std::size_t begin, std::size_t end) {

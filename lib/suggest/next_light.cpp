@@ -1,7 +1,7 @@
 #include "suggest/next_light.h"
 
-#include "suggest/view_samples.h"
 #include "suggest/coverage_measure.h"
+#include "suggest/view_samples.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -220,8 +220,7 @@ void scoreOnCpu(const model::Mesh& mesh, const ViewSamples& s, const Eigen::Vect
 void scoreCoverage(const model::Mesh& mesh, const ViewSamples& s, const CoverageTable& table, const Eigen::Vector3f& l,
                    const SuggestOptions& o, int threads, std::vector<float>& partial, std::vector<std::uint8_t>& lit) {
     const raster::ShadowMap shadow(mesh, l, o.shadowMapSize, threads);
-    std::vector<float> angles(table.probes.size());
-    for (std::size_t c = 0; c < angles.size(); ++c) angles[c] = acosFast(std::clamp(table.probes[c].dot(l), -1.0f, 1.0f));
+    const std::vector<float> angles = probeAngles(table, l);
     parallelRanges(table.scored.size(), threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t j = begin; j < end; ++j) {
             const std::size_t k = table.scored[j];
@@ -291,8 +290,50 @@ std::vector<Eigen::Vector3d> spreadDirections(int count, double zMin) {
     return out;
 }
 
-}  // namespace
+// Adds `world` to the candidates unless one lies within 2° of it; whether it was added.
+bool addDistinct(std::vector<Candidate>& candidates, const Eigen::Vector3d& world) {
+    const bool repeats = std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) {
+        return c.world.dot(world) > std::cos(2.0 * kPi / 180.0);
+    });
+    if (!repeats) candidates.push_back({world, "", -1});
+    return !repeats;
+}
 
+// An lp direction below z = minZ moved up to it at the same azimuth: the nearest one a lamp reaches.
+Eigen::Vector3d withinReach(const Eigen::Vector3d& lp, double minZ) {
+    if (lp.z() >= minZ) return lp;
+    const Eigen::Vector2d across(lp.x(), lp.y());
+    const Eigen::Vector2d dir = across.norm() > 1e-12 ? Eigen::Vector2d(across.normalized()) : Eigen::Vector2d(1, 0);
+    const double horizontal = std::sqrt(std::max(0.0, 1.0 - minZ * minZ));
+    return {horizontal * dir.x(), horizontal * dir.y(), minZ};
+}
+
+// The coverage measure's first ranking: the `keep` candidates that score best without their cast
+// shadows (votes follow their bins).
+void keepBestWithoutShadows(const model::Mesh& mesh, const ViewSamples& s, const CoverageTable& table,
+                            const SuggestOptions& o, std::size_t keep, int threads, std::vector<Candidate>& toScore,
+                            std::vector<double>& binVotes) {
+    std::vector<double> quick(toScore.size());
+    parallelRanges(toScore.size(), threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i)
+            quick[i] = coverageScoreWithoutShadows(mesh, s, table, toScore[i].world.cast<float>(),
+                                                   static_cast<float>(o.minCosLight));
+    });
+    std::vector<std::size_t> order(toScore.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return quick[a] > quick[b]; });
+    order.resize(std::min(keep, order.size()));
+    std::vector<Candidate> best;
+    std::vector<double> bestVotes;
+    for (std::size_t i : order) {
+        best.push_back(toScore[i]);
+        bestVotes.push_back(i < binVotes.size() ? binVotes[i] : 0.0);
+    }
+    toScore = std::move(best);
+    binVotes = std::move(bestVotes);
+}
+
+}  // namespace
 
 Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::SampleStore& store,
                                       const model::Camera& view, const SuggestOptions& o,
@@ -370,32 +411,15 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         for (int i = 0; i < bins && static_cast<int>(toScore.size()) < o.representatives; ++i) {
             const int b = order[i];
             if (!(weight[b] > 0) || sum[b].norm() < 1e-12) break;
-            Eigen::Vector3d lp = model::worldToLp(sum[b].normalized(), view);
-            const bool below = lp.z() < minZ;
-            if (below) {
-                const Eigen::Vector2d across(lp.x(), lp.y());
-                const double horizontal = std::sqrt(std::max(0.0, 1.0 - minZ * minZ));
-                const Eigen::Vector2d dir = across.norm() > 1e-12 ? Eigen::Vector2d(across.normalized()) : Eigen::Vector2d(1, 0);
-                lp = Eigen::Vector3d(horizontal * dir.x(), horizontal * dir.y(), minZ);
-            }
-            const Eigen::Vector3d world = model::lpToWorld(lp, view);
-            const bool repeats = std::any_of(toScore.begin(), toScore.end(), [&](const Candidate& c) {
-                return c.world.dot(world) > std::cos(2.0 * kPi / 180.0);
-            });
-            if (repeats) continue;
-            result.movedUp += below;
-            toScore.push_back({world, "", -1});
+            const Eigen::Vector3d lp = model::worldToLp(sum[b].normalized(), view);
+            if (!addDistinct(toScore, model::lpToWorld(withinReach(lp, minZ), view))) continue;
+            result.movedUp += lp.z() < minZ;
             binVotes.push_back(weight[b]);
         }
         if (toScore.empty()) return fail("no vertex of the view has an angular gap left to fill");
         if (o.measure != SuggestMeasure::Reflection)
-            for (const Eigen::Vector3d& lp : spreadDirections(o.spreadCandidates, std::max(0.0, minZ))) {
-                const Eigen::Vector3d world = model::lpToWorld(lp, view);
-                const bool repeats = std::any_of(toScore.begin(), toScore.end(), [&](const Candidate& c) {
-                    return c.world.dot(world) > std::cos(2.0 * kPi / 180.0);
-                });
-                if (!repeats) toScore.push_back({world, "", -1});
-            }
+            for (const Eigen::Vector3d& lp : spreadDirections(o.spreadCandidates, std::max(0.0, minZ)))
+                addDistinct(toScore, model::lpToWorld(lp, view));
     }
     std::optional<CoverageTable> coverage;
     if (o.measure == SuggestMeasure::Coverage) {
@@ -407,26 +431,9 @@ Expected<SuggestResult> suggestLights(const model::Mesh& mesh, const samples::Sa
         // The voted bins and the spread directions: ranked first without their cast shadows, and
         // only the best `representatives` simulated with a shadow map, as the bins alone were.
         // Candidates the user gives are all simulated (each is an answer the user wants ranked).
-        if (!candidates && static_cast<int>(toScore.size()) > o.representatives) {
-            std::vector<double> quick(toScore.size());
-            parallelRanges(toScore.size(), job.threads(), [&](std::size_t begin, std::size_t end) {
-                for (std::size_t i = begin; i < end; ++i)
-                    quick[i] = coverageScoreWithoutShadows(mesh, s, *coverage, toScore[i].world.cast<float>(),
-                                                           static_cast<float>(o.minCosLight));
-            });
-            std::vector<std::size_t> order(toScore.size());
-            for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-            std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return quick[a] > quick[b]; });
-            order.resize(static_cast<std::size_t>(o.representatives));
-            std::vector<Candidate> best;
-            std::vector<double> bestVotes;
-            for (std::size_t i : order) {
-                best.push_back(toScore[i]);
-                bestVotes.push_back(i < binVotes.size() ? binVotes[i] : 0.0);
-            }
-            toScore = std::move(best);
-            binVotes = std::move(bestVotes);
-        }
+        if (!candidates)
+            keepBestWithoutShadows(mesh, s, *coverage, o, static_cast<std::size_t>(std::max(1, o.representatives)),
+                                   job.threads(), toScore, binVotes);
     }
     for (std::size_t i = 0; i < toScore.size(); ++i) {
         job.checkCancelled();
