@@ -47,6 +47,7 @@ json reportJson(const pipeline::AlignReport& r, const std::string& view) {
               {"saved", r.saved},
               {"start_change_px", r.startChangePx},
               {"total_change_px", r.totalChangePx},
+              {"had_pose", r.hadPose},
               {"camera", cameraJson(r.result)},
               {"pnp", nullptr},
               {"refinement", nullptr}};
@@ -97,7 +98,9 @@ void printReport(const pipeline::AlignReport& r) {
         std::cout << std::setprecision(2) << "the refinement moved the mesh's vertices by " << m.changePx
                   << " px on average\n";
     }
-    if (r.saved)
+    if (r.saved && !r.hadPose)
+        std::cout << "camera saved: the view had no pose before (a placeholder from its photo); its photos now feed the fit\n";
+    else if (r.saved)
         std::cout << "camera saved: the vertices moved by " << r.totalChangePx << " px on average from the previous camera\n";
     std::cout << std::defaultfloat;
 }

@@ -372,7 +372,7 @@ Status writeGuidePlot(const fs::path& path, const GuideResult& r) {
             cv::putText(plot, std::to_string(n), px(n, low) + cv::Point(-8, 20), cv::FONT_HERSHEY_PLAIN, 1.0,
                         cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     cv::putText(plot, "photos", cv::Point(width / 2 - 30, height - 10), cv::FONT_HERSHEY_PLAIN, 1.2, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(plot, "control PSNR (dB, sRGB) - " + r.name, cv::Point(left, 20), cv::FONT_HERSHEY_PLAIN, 1.2, cv::Scalar(0, 0, 0), 1,
+    cv::putText(plot, "control PSNR (dB, sRGB) - " + r.name + (r.lamp == "dome" ? "" : ", hand-held lamp"), cv::Point(left, 20), cv::FONT_HERSHEY_PLAIN, 1.2, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
     cv::line(plot, px(r.photos.front(), r.allLightsPsnr), px(r.photos.back(), r.allLightsPsnr), cv::Scalar(120, 120, 120), 1);
     cv::line(plot, px(r.photos.front(), r.allLightsPsnr - 0.5), px(r.photos.back(), r.allLightsPsnr - 0.5), cv::Scalar(190, 190, 190), 1);
@@ -380,7 +380,7 @@ Status writeGuidePlot(const fs::path& path, const GuideResult& r) {
     for (const auto& c : r.curves) {
         cv::Scalar colour(200, 200, 200);
         int thickness = 1;
-        if (c.order == "suggested") colour = cv::Scalar(220, 40, 40), thickness = 2;  // RGB: red
+        if (c.order == "suggested" || c.order == "hand-held") colour = cv::Scalar(220, 40, 40), thickness = 2;  // RGB: red
         else if (c.order == "suggested reflection") colour = cv::Scalar(230, 150, 30), thickness = 2;  // orange
         else if (c.order == "random median") colour = cv::Scalar(40, 40, 220), thickness = 2;
         else if (c.order == "uniform") colour = cv::Scalar(40, 160, 40), thickness = 2;

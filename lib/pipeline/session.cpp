@@ -421,7 +421,12 @@ Status Session::requireAligned(int view) const {
     if (viewAligned(view)) return {};
     const std::string& name = m_project.views.at(view).name;
     return fail("view \"" + name + "\" is not aligned yet: its camera's pose is a placeholder made from a photo; place it "
-                "with `relume align --view " + name + " --points PAIRS.json` (or import its camera)");
+                "with `relume align " + m_folder.string() + " --view " + name + " --points PAIRS.json` (or import its camera)");
+}
+
+std::string Session::unalignedNote(int view, std::size_t count, std::string_view role) const {
+    return requireAligned(view).error().message + "; its " + std::to_string(count) + " " + std::string(role) +
+           " photo(s) are left out until then";
 }
 
 Expected<FitSummary> Session::updateSamples(const Job& job) {
@@ -446,8 +451,7 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
     for (std::size_t v = 0; v < unaligned.size(); ++v) {
         if (!unaligned[v]) continue;
         summary.photosUnaligned += unaligned[v];
-        summary.notes.push_back(requireAligned(static_cast<int>(v)).error().message + "; its " +
-                                std::to_string(unaligned[v]) + " fit photo(s) are left out until then");
+        summary.notes.push_back(unalignedNote(static_cast<int>(v), unaligned[v], "fit"));
     }
     bool statusChanged = false;
     for (std::size_t k = 0; k < todo.size(); ++k) {

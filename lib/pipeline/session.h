@@ -160,6 +160,7 @@ struct AlignReport {
     std::vector<std::string> notes;        // e.g. why auto compared with geometry after all
     double startChangePx = 0;              // start vs the view's previous camera, mean vertex distance
     double totalChangePx = 0;              // result vs the previous camera
+    bool hadPose = true;                   // false: the previous camera was a placeholder (the changes mean nothing)
     bool saved = false;                    // false: not converged, the view kept its camera
 };
 
@@ -277,6 +278,8 @@ public:
     bool viewAligned(int view) const { return model::poseAligned(m_project.views.at(view)); }
     // Fails, naming the view and how to align it, when its pose is a placeholder.
     Status requireAligned(int view) const;
+    // The note for `count` photos of an unaligned view left out ("fit", "control").
+    std::string unalignedNote(int view, std::size_t count, std::string_view role) const;
     // updateSamples, then the moments and the per-vertex fit of the project's model.
     Expected<fit::FitResult> fit(const Job& job = Job::quiet(), FitSummary* summary = nullptr,
                                  const fit::FitOptions& options = {});

@@ -173,6 +173,7 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
         report.pnp = std::move(*pnp);
     }
     report.result = report.start;
+    report.hadPose = viewAligned(view);
     report.startChangePx = align::reprojectionDistance(m_mesh, v.camera, report.start).mean;
 
     std::string source = report.startFrom == "init"     ? "given (align --init)"

@@ -195,7 +195,7 @@ TEST(CliFlows, ViewFromAPhotoThenSphereLightsThenPointPairs) {
     // Before the alignment the view cannot feed the fit or a suggestion, and says how to place it.
     const auto early = runRelume({"fit", p});
     EXPECT_EQ(early.exitCode, 1);
-    EXPECT_NE(early.err.find("relume align --view front"), std::string::npos) << early.err;
+    EXPECT_NE(early.err.find("relume align " + p + " --view front"), std::string::npos) << early.err;
     const auto suggest = runRelume({"suggest", p, "--view", "front"});
     EXPECT_EQ(suggest.exitCode, 1);
     EXPECT_NE(suggest.err.find("not aligned"), std::string::npos) << suggest.err;

@@ -136,6 +136,17 @@ TEST(GuideExperiment, HandHeldLoopBeatsRandomAndUniformOrdersOnTheBunny) {
         EXPECT_GT(hand, r->psnrAt("random median", photos)) << photos << " photos";
         EXPECT_GT(hand, r->psnrAt("uniform", photos)) << photos << " photos";
     }
+    // The plot draws the loop's curve in the guided order's red, with the others.
+    ASSERT_TRUE(pipeline::writeGuidePlot(dir / "hand.png", *r));
+    const cv::Mat plot = cv::imread((dir / "hand.png").string());  // BGR
+    ASSERT_FALSE(plot.empty());
+    int red = 0;
+    for (int y = 0; y < plot.rows; ++y)
+        for (int x = 0; x < plot.cols; ++x) {
+            const auto& p = plot.at<cv::Vec3b>(y, x);
+            red += p[2] > 200 && p[1] < 80 && p[0] < 80;
+        }
+    EXPECT_GT(red, 200) << "the hand-held curve is not drawn";
 }
 
 }  // namespace relume
