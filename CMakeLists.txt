@@ -2,7 +2,6 @@ cmake_minimum_required(VERSION 3.25)
 project(relume VERSION 0.1.0 LANGUAGES CXX)
 
 option(RELUME_BUILD_TESTS "Build the test suite" ON)
-option(RELUME_BUILD_BENCH "Build the benchmarks behind `relume bench`" ON)
 option(RELUME_BUILD_STUDIO "Build the studio's parts (its Qt GL context; needs Qt 6)" ON)
 option(RELUME_WERROR "Treat warnings in Relume's own code as errors" OFF)
 

@@ -1,4 +1,4 @@
-# One static library per module; dependencies point down (see README "Architecture").
+# One static library per module; dependencies point down (see docs/architecture.md "Architecture").
 relume_module(base
   SOURCES base/job.cpp base/log.cpp base/parallel.cpp
   DEPS Threads::Threads)
@@ -12,6 +12,7 @@ relume_module(io
   SOURCES io/atomic_file.cpp io/camera_json.cpp io/image_io.cpp io/lp_file.cpp io/mesh_io.cpp
           io/ply_export.cpp io/gltf_export.cpp io/project_file.cpp io/project_lock.cpp io/camera_formats.cpp
           io/camera_format_meshlab.cpp io/camera_format_colmap.cpp io/camera_format_metashape.cpp io/exif_focal.cpp io/point_pairs.cpp
+          io/journal.cpp
   DEPS relume::model nlohmann_json::nlohmann_json opencv_core
   PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
                PkgConfig::LIBXML2 TinyGLTF::TinyGLTF)
@@ -28,7 +29,7 @@ add_custom_command(
   DEPENDS ${RELUME_SHADER_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
   COMMENT "Embedding shaders" VERBATIM)
 relume_module(gpu
-  SOURCES gpu/context.cpp gpu/egl_context.cpp gpu/gl_objects.cpp gpu/shaders.cpp ${RELUME_EMBEDDED_SHADERS}
+  SOURCES gpu/context.cpp gpu/egl_context.cpp gpu/gl_objects.cpp gpu/shaders.cpp gpu/chunk_plan.cpp ${RELUME_EMBEDDED_SHADERS}
   DEPS relume::base
   PRIVATE_DEPS PkgConfig::EPOXY)
 
@@ -51,7 +52,8 @@ relume_module(samples
   DEPS relume::raster relume::io relume::gpu opencv_core)
 
 relume_module(calib
-  SOURCES calib/sphere_outline.cpp calib/highlight.cpp calib/sphere_light.cpp
+  SOURCES calib/sphere_outline.cpp calib/outline_pixels.cpp calib/conic_fit.cpp calib/rim_search.cpp
+          calib/highlight.cpp calib/sphere_light.cpp
           calib/color_science.cpp calib/color_chart.cpp calib/chart_detection.cpp calib/color_fit.cpp
   DEPS relume::model opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_calib3d opencv_mcc)
@@ -83,9 +85,17 @@ relume_module(synth
   PRIVATE_DEPS opencv_imgproc)
 
 relume_module(pipeline
-  SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp pipeline/validation.cpp pipeline/rti_import.cpp pipeline/demo.cpp
-          pipeline/model_export.cpp pipeline/experiments.cpp pipeline/light_experiments.cpp
-          pipeline/alignment.cpp pipeline/align_experiments.cpp
-          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp pipeline/guide_experiment.cpp
-          pipeline/model_selection.cpp pipeline/rti_protocol.cpp
-  DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::synth relume::io)
+  SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp
+          pipeline/validation.cpp pipeline/rti_import.cpp pipeline/model_export.cpp pipeline/alignment.cpp
+          pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
+          pipeline/model_selection.cpp pipeline/events.cpp pipeline/snapshots.cpp pipeline/session_commit.cpp
+          pipeline/session_edit.cpp pipeline/gpu_model.cpp pipeline/compute_engine.cpp
+          pipeline/commands.cpp
+  DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::io)
+
+# What `relume bench`, `relume demo` and the tests need and the product does not: experiments,
+# protocols, plots, the demo, dataset readers, synthetic scenes. Only app/cli and tests link it.
+relume_module(lab
+  SOURCES lab/align_experiments.cpp lab/experiments.cpp lab/guide_experiment.cpp lab/light_experiments.cpp
+          lab/rti_protocol.cpp lab/demo.cpp
+  DEPS relume::pipeline relume::synth)

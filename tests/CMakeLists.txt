@@ -6,7 +6,7 @@ set(RELUME_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 
 add_library(relume_test_support STATIC support/test_support.cpp)
 target_include_directories(relume_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(relume_test_support PUBLIC relume::pipeline GTest::gtest PRIVATE relume_warnings)
+target_link_libraries(relume_test_support PUBLIC relume::lab GTest::gtest PRIVATE relume_warnings)
 target_compile_definitions(relume_test_support PUBLIC RELUME_TEST_DATA_DIR="${RELUME_TEST_DATA_DIR}")
 
 add_executable(test_unit
@@ -15,9 +15,16 @@ add_executable(test_unit
   unit/test_raster.cpp unit/test_sample_store.cpp unit/test_fitter.cpp
   unit/test_projection.cpp unit/test_render.cpp unit/test_session.cpp
   unit/test_sphere_outline.cpp unit/test_sphere_lights.cpp unit/test_next_light.cpp
-  unit/test_coverage_verdict.cpp unit/test_models.cpp unit/test_propagation.cpp unit/test_learned_basis.cpp)
+  unit/test_coverage_verdict.cpp unit/test_models.cpp unit/test_propagation.cpp unit/test_learned_basis.cpp
+  unit/test_session_history.cpp)
 target_link_libraries(test_unit PRIVATE relume_test_support OpenMeshCore opencv_imgcodecs GTest::gtest_main relume_warnings)
 gtest_discover_tests(test_unit PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The Session's threading contract under load; its own executable, so that the ThreadSanitizer
+# preset (scripts/run-tsan) builds and runs only this.
+add_executable(test_threads unit/test_session_threads.cpp)
+target_link_libraries(test_threads PRIVATE relume_test_support GTest::gtest_main relume_warnings)
+gtest_discover_tests(test_threads PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 include(unit/relief_tests.cmake)
 include(unit/camera_format_tests.cmake)
@@ -34,7 +41,8 @@ add_executable(test_cli e2e/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings TinyGLTF::TinyGLTF)
 target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
 add_dependencies(test_cli relume)
-gtest_discover_tests(test_cli PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
+# `relume demo` and `relume bench` find the sample data through $RELUME_DATA (never a path built in).
+gtest_discover_tests(test_cli PROPERTIES LABELS e2e ENVIRONMENT "RELUME_DATA=${RELUME_TEST_DATA_DIR}" DISCOVERY_TIMEOUT 60)
 
 add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_check.sh)
 set_tests_properties(architecture PROPERTIES LABELS unit)
@@ -53,3 +61,4 @@ include(e2e/suggest_cli_tests.cmake)
 include(e2e/models_cli_tests.cmake)
 include(e2e/flows_cli_tests.cmake)
 include(e2e/safety_cli_tests.cmake)
+include(e2e/history_cli_tests.cmake)

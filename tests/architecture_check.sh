@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Keeps the architecture of the README visible in the tree: lib/ includes no Qt, GL or gphoto2
-# header, and every module includes only the modules below it.
+# Keeps the architecture (docs/architecture.md) visible in the tree: lib/ includes no Qt, GL or
+# gphoto2 header, every module includes only the modules below it, the product library links
+# no lab (experiments, synthetic scenes), and no binary carries a path of the build machine.
 set -u
 root="$(cd "$(dirname "$0")/.." && pwd)"
 status=0
@@ -31,7 +32,8 @@ declare -A allowed=(
     [suggest]="base model io raster samples gpu"
     [render]="base model io raster samples fit gpu"
     [synth]="base model io raster samples calib gpu"
-    [pipeline]="base model io raster samples fit render relief synth calib align gpu suggest"
+    [pipeline]="base model io raster samples fit render relief calib align gpu suggest"
+    [lab]="base model io raster samples fit render relief synth calib align gpu suggest pipeline"
 )
 for module in "${!allowed[@]}"; do
     for used in $(grep -rhoE '#include "[a-z_]+/' "$root/lib/$module" | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do
@@ -43,5 +45,23 @@ for module in "${!allowed[@]}"; do
         fi
     done
 done
+# Every module folder has its row above (a new module must say what it may use).
+for dir in "$root"/lib/*/; do
+    module="$(basename "$dir")"
+    if [ -z "${allowed[$module]+set}" ]; then
+        echo "lib/$module has no row in this check's table of allowed dependencies"
+        status=1
+    fi
+done
+# The product (pipeline and below) never links the lab or the synthetic scenes.
+if grep -nE 'relume_module\(pipeline' -A8 "$root/lib/CMakeLists.txt" | grep -E 'relume::(lab|synth)'; then
+    echo "relume_pipeline links the lab or synth (the line above): only app/cli and tests may"
+    status=1
+fi
+# Data is found at run time ($RELUME_DATA, the install prefix), never through a path baked in.
+if grep -rn 'PROJECT_SOURCE_DIR}/\.\./shared' "$root/app" "$root/lib" --include=CMakeLists.txt; then
+    echo "a build-time path to the shared data is compiled in (the line above): find it at run time"
+    status=1
+fi
 [ $status -eq 0 ] && echo "architecture: ok"
 exit $status

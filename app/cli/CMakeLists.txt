@@ -1,7 +1,5 @@
 find_package(benchmark REQUIRED)
 
-add_executable(relume main.cpp cli_common.cpp cli_json.cpp cmd_project.cpp cmd_lights.cpp cmd_fit.cpp cmd_demo.cpp cmd_bench.cpp cmd_bench_align.cpp cmd_bench_guide.cpp cmd_bench_rti.cpp cmd_bench_scale.cpp cmd_camera.cpp cmd_align.cpp cmd_color.cpp cmd_suggest.cpp)
-target_link_libraries(relume PRIVATE relume::pipeline CLI11::CLI11 benchmark::benchmark relume_warnings)
-# Where `relume demo` and `relume bench` find the shared sample data unless $RELUME_DATA says otherwise.
-target_compile_definitions(relume PRIVATE RELUME_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+add_executable(relume main.cpp cli_common.cpp cli_json.cpp cmd_project.cpp cmd_lights.cpp cmd_fit.cpp cmd_demo.cpp cmd_bench.cpp cmd_bench_align.cpp cmd_bench_guide.cpp cmd_bench_rti.cpp cmd_bench_scale.cpp cmd_bench_speed.cpp cmd_camera.cpp cmd_align.cpp cmd_color.cpp cmd_suggest.cpp cmd_history.cpp)
+target_link_libraries(relume PRIVATE relume::lab CLI11::CLI11 benchmark::benchmark relume_warnings)
 install(TARGETS relume RUNTIME DESTINATION bin)

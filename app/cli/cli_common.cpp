@@ -30,7 +30,17 @@ Expected<pipeline::Session> openSession(const std::string& folder, Access access
     o.write = access == Access::Write;
     o.command = commandLine();
     o.waitSeconds = options.waitSeconds;
+    o.events = noticePrinter();
     return pipeline::Session::open(folder, o);
+}
+
+pipeline::EventHandler noticePrinter() {
+    return [](const pipeline::Event& e) {
+        const auto* n = std::get_if<pipeline::Notice>(&e);
+        if (!n || n->severity == pipeline::Severity::Info) return;
+        std::cerr << "relume: " << (n->severity == pipeline::Severity::Error ? "error: " : "warning: ") << n->text
+                  << std::endl;
+    };
 }
 
 std::atomic<bool>& cancelFlag() {
@@ -61,7 +71,7 @@ Job makeJob(const GlobalOptions& options) {
 Expected<model::ReflectanceModel> parseModelOption(const std::string& name) {
     auto m = model::parseModel(name);
     if (!m) return fail("--model: unknown model \"" + name + "\"; the models are " + model::modelNameList() +
-                        " (see README \"Reflectance models\")");
+                        " (see docs/method.md \"Reflectance models\")");
     return *m;
 }
 
@@ -82,8 +92,28 @@ Expected<Eigen::Vector3d> parseVector3(const std::string& text, const std::strin
     return v;
 }
 
+std::string flagHint(const Error& e) {
+    const std::string project = e.subject.file.empty() ? "PROJECT" : e.subject.file;
+    const std::string view = e.subject.view.empty() ? "VIEW" : e.subject.view;
+    switch (e.code) {
+        case ErrorCode::GpuMemory: return "lower --gpu-memory-budget, or use --device cpu";
+        case ErrorCode::GpuUnavailable: return "use --device cpu or auto";
+        case ErrorCode::NotAligned:
+            return "relume align " + project + " --view " + view + " --points PAIRS.json, or relume camera import";
+        case ErrorCode::NoSphere: return "relume sphere --circle CX,CY,R or --rim X,Y ...";
+        case ErrorCode::NoStartCamera: return "give --init CAMERA.json or --points PAIRS.json";
+        case ErrorCode::TooFewReferences: return "--against geometry";
+        case ErrorCode::NoFocal: return "give --focal PIXELS, or a camera";
+        case ErrorCode::ChartNotFound: return "give the corners with --corners";
+        case ErrorCode::AmbiguousCamera: return "choose one with --image NAME";
+        case ErrorCode::NothingLeft: return "drop --exclude-used, or give other --candidates";
+        default: return {};
+    }
+}
+
 int reportError(const Error& e) {
-    std::cerr << "relume: error: " << e.message << std::endl;
+    const std::string hint = flagHint(e);
+    std::cerr << "relume: error: " << e.message << (hint.empty() ? "" : " (" + hint + ")") << std::endl;
     return 1;
 }
 
@@ -93,6 +123,7 @@ Expected<pipeline::ComputeDevice> openDevice(const GlobalOptions& options) {
     auto kind = pipeline::parseDeviceKind(options.device);
     if (!kind) return fail("--device: use auto, gpu or cpu");
     auto device = pipeline::selectDevice(*kind);
+    if (!device) return failWithContext(device.error(), "--device " + options.device + ": ");
     if (device && !device->notice.empty() && !options.quiet && *kind == pipeline::DeviceKind::Auto &&
         !device->context && device->notice.find("software") == std::string::npos)
         std::cerr << "relume: note: " << device->notice << std::endl;

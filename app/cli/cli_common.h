@@ -31,6 +31,8 @@ void setCommandLine(int argc, char** argv);
 // Commands that only read it (info, render, validate, export, coverage, suggest) take no lock.
 enum class Access { Read, Write };
 Expected<pipeline::Session> openSession(const std::string& folder, Access access, const GlobalOptions& options);
+// The session's warnings and errors (pipeline::Notice) on stderr, as "relume: warning: ...".
+pipeline::EventHandler noticePrinter();
 
 // Set by the SIGINT handler; every Job made by makeJob() watches it.
 std::atomic<bool>& cancelFlag();
@@ -52,18 +54,23 @@ Status useDevice(pipeline::Session& session, const pipeline::ComputeDevice& devi
 // The view named by --view, or every view of the project when none is named.
 Expected<std::vector<int>> selectViews(const pipeline::Session& session, const std::string& view);
 
-// Prints "relume: error: <message>" on stderr and returns exit code 1.
+// The command-line way out of an error of this code ("lower --gpu-memory-budget, or use --device
+// cpu"); empty when there is none. The library's messages name no flag: this is where they come in.
+std::string flagHint(const Error& e);
+// Prints "relume: error: <message> (<flag hint>)" on stderr and returns exit code 1.
 int reportError(const Error& e);
 
 void printJson(const nlohmann::json& j);
 
-// The shared data folder (meshes, real captures): $RELUME_DATA, else the one beside the source tree.
-std::filesystem::path sharedDataFolder();
+// The sample data folder (meshes, real captures) of `relume demo` and `relume bench`: $RELUME_DATA,
+// else <prefix>/share/relume/data beside the installed binary; fails saying how to give it.
+Expected<std::filesystem::path> sharedDataFolder();
 
 // Every command registers itself on the app with a callback that sets the exit code.
 using ExitCode = int;
 void addProjectCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addFitCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addHistoryCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addLightCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addCameraCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addAlignCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);

@@ -1,5 +1,5 @@
 #pragma once
-// The --json documents of the commands (README "JSON output"): one place, so names stay stable.
+// The --json documents of the commands (docs/json.md "JSON output"): one place, so names stay stable.
 #include <nlohmann/json.hpp>
 
 #include "pipeline/session.h"

@@ -1,5 +1,5 @@
 // `relume align`: a view's camera aligned to the mesh, from the view's camera, a given camera or
-// picked point pairs, refined by mutual information (README "Alignment").
+// picked point pairs, refined by mutual information (docs/method.md "Alignment").
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -129,7 +129,7 @@ Status runAlign(const AlignArgs& a, const GlobalOptions& g) {
         auto format = initFormat(a);
         if (!format) return std::unexpected(format.error());
         auto cameras = io::importCameras(a.init, *format);
-        if (!cameras) return fail("--init: " + cameras.error().message);
+        if (!cameras) return failWithContext(cameras.error(), "--init: ");
         std::string image = a.image;
         if (image.empty())
             for (const auto& p : session->project().photos)
@@ -139,12 +139,12 @@ Status runAlign(const AlignArgs& a, const GlobalOptions& g) {
                 }
         auto camera = cameras->size() == 1 && a.image.empty() ? Expected<model::Camera>(cameras->front().camera)
                                                               : io::pickCamera(*cameras, image);
-        if (!camera) return fail("--init: " + camera.error().message);
+        if (!camera) return failWithContext(camera.error(), "--init: ");
         request.init = *camera;
     }
     if (!a.points.empty()) {
         auto pairs = io::readPointPairs(a.points);
-        if (!pairs) return fail("--points: " + pairs.error().message);
+        if (!pairs) return failWithContext(pairs.error(), "--points: ");
         request.pairs = *pairs;
     }
     auto report = session->alignView(*view, request, makeJob(g));
@@ -169,7 +169,7 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         "align",
         "align a view's camera to the mesh: a start (the view's camera, --init CAM or --points PAIRS.json), then\n"
         "mutual-information refinement of pose and focal against the photos of views already aligned, or\n"
-        "renders of the mesh when there are none (README \"Alignment\").\n"
+        "renders of the mesh when there are none (docs/method.md \"Alignment\").\n"
         "Examples:\n"
         "  relume align vase.relume --view front --points picks.json --overlay check.png\n"
         "  relume align vase.relume --view front --init cameras.xml --format metashape\n"
@@ -181,7 +181,7 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     c->add_option("--init", a->init, "start from this camera file (json, mlp, colmap, metashape; see `relume camera import`)");
     c->add_option("--format", a->format, "format of --init when its name does not tell (json, mlp, colmap, metashape)");
     c->add_option("--image", a->image, "--init files with several cameras: the photo file name whose camera to take");
-    c->add_option("--points", a->points, "start from picked point pairs (README \"Point pairs file\"), solved by PnP");
+    c->add_option("--points", a->points, "start from picked point pairs (docs/project-format.md \"Point pairs file\"), solved by PnP");
     c->add_flag("--estimate-focal", a->estimateFocal, "--points: estimate the focal too (≥ 6 pairs, not all on a plane)");
     c->add_option("--refine", a->refine, "mi: refine by mutual information (default); none: keep the start")
         ->check(CLI::IsMember({"mi", "none"}));
@@ -201,7 +201,7 @@ void addAlignCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                                           "against photos 256,512)")
         ->delimiter(',');
     c->add_option("--overlay", a->overlay, "write a PNG of the mesh's edges over the photo, with the resulting camera");
-    c->add_flag("--json", a->json, "machine-readable report (README \"JSON output\")");
+    c->add_flag("--json", a->json, "machine-readable report (docs/json.md \"JSON output\")");
     c->callback([a, &g, &code] { code = runCommand([&] { return runAlign(*a, g); }); });
 }
 

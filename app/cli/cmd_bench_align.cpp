@@ -1,4 +1,4 @@
-// `relume bench --only align`: the alignment figures of README "Alignment", measured. Each photo's
+// `relume bench --only align`: the alignment figures of docs/method.md "Alignment", measured. Each photo's
 // reference camera is perturbed at random and refined by mutual information; the mean
 // reprojection distance of the mesh's vertices to the reference is reported per start.
 #include <filesystem>
@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "cmd_bench_align.h"
-#include "pipeline/align_experiments.h"
+#include "lab/align_experiments.h"
 
 namespace relume::cli {
 namespace fs = std::filesystem;
@@ -14,7 +14,7 @@ using nlohmann::json;
 
 namespace {
 
-json experimentJson(const pipeline::AlignExperiment& e, const std::string& device) {
+json experimentJson(const lab::AlignExperiment& e, const std::string& device) {
     json trials = json::array(), photos = json::array();
     for (const auto& t : e.trials)
         trials.push_back({{"photo", t.photo},
@@ -38,7 +38,7 @@ json experimentJson(const pipeline::AlignExperiment& e, const std::string& devic
             {"photos", photos}, {"trials", trials}};
 }
 
-void printSummary(const pipeline::AlignExperiment& e) {
+void printSummary(const lab::AlignExperiment& e) {
     std::cout << e.name << " (MI region " << align::miRegionName(e.region) << ", threshold " << e.thresholdPx << " px)\n";
     for (const auto& p : e.photos)
         std::cout << std::fixed << std::setprecision(2) << "  " << std::left << std::setw(10) << p.photo << " within "
@@ -50,7 +50,7 @@ void printSummary(const pipeline::AlignExperiment& e) {
 }  // namespace
 
 Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
-    pipeline::AlignExperimentSpec spec;
+    lab::AlignExperimentSpec spec;
     if (a.gpu) {
         auto raster = raster::IdRaster::onGpu(*a.gpu);
         if (!raster) return std::unexpected(raster.error());
@@ -60,7 +60,7 @@ Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
     spec.starts = a.starts > 0 ? a.starts : (a.quick ? 3 : 20);
     spec.photos = a.photos;
     if (a.quick && spec.photos.empty()) spec.photos = {0};
-    auto onTrial = [&](const pipeline::AlignTrial& t) {
+    auto onTrial = [&](const lab::AlignTrial& t) {
         if (a.json) return;
         std::cout << std::fixed << std::setprecision(2) << "  " << t.photo << " start " << t.start << ": " << t.startPx
                   << " px → " << t.finalPx << " px" << (t.converged ? "" : " (not converged)") << ", MI "
@@ -76,7 +76,7 @@ Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
     if (a.scene.empty() || a.scene == "synthetic") {
         spec.refine.region = regionFor(align::MiRegion::Frame);
         const fs::path work = fs::temp_directory_path() / ("relume-bench-align-" + std::to_string(::getpid()));
-        auto synthetic = pipeline::runSyntheticAlignment(a.dataDir / "meshes/bunny/bun_zipper_res2.ply", work, spec, job, onTrial);
+        auto synthetic = lab::runSyntheticAlignment(a.dataDir / "meshes/bunny/bun_zipper_res2.ply", work, spec, job, onTrial);
         std::error_code ec;
         fs::remove_all(work, ec);
         if (!synthetic) return std::unexpected(synthetic.error());
@@ -91,7 +91,7 @@ Expected<json> runAlignmentBench(const AlignBenchArgs& a, const Job& job) {
             spec.againstAlignedPhotos = photos;
             if (photos) spec.refine = align::miOptionsAgainstPhotos();
             else spec.refine = geometryRefine;
-            auto real = pipeline::runSceauxAlignment(a.dataDir / "sceaux", spec, job, onTrial);
+            auto real = lab::runSceauxAlignment(a.dataDir / "sceaux", spec, job, onTrial);
             if (!real) return std::unexpected(real.error());
             if (!a.json) printSummary(*real);
             out.push_back(experimentJson(*real, a.gpu ? "gpu" : "cpu"));

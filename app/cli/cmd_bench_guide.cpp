@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "io/mesh_io.h"
-#include "pipeline/experiments.h"
-#include "pipeline/guide_experiment.h"
+#include "lab/experiments.h"
+#include "lab/guide_experiment.h"
 #include "synth/materials.h"
 
 namespace relume::cli {
@@ -37,15 +37,15 @@ Expected<json> runPropagationBench(const GuideBenchArgs& a, const Job& job) {
         auto loaded = io::loadMesh(scene.mesh);
         if (!loaded) return std::unexpected(loaded.error());
         const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
-        const synth::AcquisitionSpec spec = pipeline::propagationAcquisition(a.quick);
+        const synth::AcquisitionSpec spec = lab::propagationAcquisition(a.quick);
         if (!a.json)
             std::cerr << "propagation on the " << scene.name << " (" << loaded->mesh.vertexCount() << " vertices): "
                       << spec.fitLights << " fit and " << spec.controlLights << " control photos, "
                       << spec.width << "×" << spec.height << ", fitted without and with…" << std::endl;
-        auto r = pipeline::runPropagationExperiment(a.work / ("propagation-" + scene.name), loaded->mesh, material,
+        auto r = lab::runPropagationExperiment(a.work / ("propagation-" + scene.name), loaded->mesh, material,
                                                     spec, model::ReflectanceModel::CosCubic, job);
         if (!r) return std::unexpected(r.error());
-        auto side = [](const pipeline::PropagationSide& s) {
+        auto side = [](const lab::PropagationSide& s) {
             return json{{"seen", s.seen}, {"fitted", s.fitted}, {"unobserved", s.unobserved},
                         {"fitted_share", s.seen ? double(s.fitted) / s.seen : 0.0},
                         {"psnr_modelled_pixels", s.psnrModelled}, {"psnr_common_pixels", s.psnrCommon}};
@@ -72,7 +72,7 @@ Expected<json> runPropagationBench(const GuideBenchArgs& a, const Job& job) {
 }
 
 // The hand-held loop's text figures: its curve beside the random median and the uniform order.
-void printHandHeld(const std::string& scene, const pipeline::GuideExperimentSpec& spec, const pipeline::GuideResult& r) {
+void printHandHeld(const std::string& scene, const lab::GuideExperimentSpec& spec, const lab::GuideResult& r) {
     std::printf("%s, hand-held lamp (%d reachable directions above %.0f°, the lamp %.0f° off the suggestion's nearest): "
                 "every one gives %.2f dB; the lamp landed a median %.1f° from the suggestion\n"
                 "  photos  hand-held  random median  uniform\n",
@@ -92,12 +92,12 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
         auto loaded = io::loadMesh(scene.mesh);
         if (!loaded) return std::unexpected(loaded.error());
         const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
-        pipeline::GuideExperimentSpec spec;
+        lab::GuideExperimentSpec spec;
         spec.name = scene.name;
         spec.mesh = &loaded->mesh;
         spec.material = &material;
         if (hand) {
-            spec.lamp = pipeline::GuideExperimentSpec::Lamp::HandHeld;
+            spec.lamp = lab::GuideExperimentSpec::Lamp::HandHeld;
             spec.domeLights = 300;  // the dense set of reachable directions, ~7° apart
         }
         if (a.quick) {
@@ -114,13 +114,13 @@ Expected<json> runGuideBench(const GuideBenchArgs& a, const Job& job) {
                       << (hand ? " reachable directions, " : " dome lights, ") << spec.controlLights << " control photos, "
                       << spec.randomOrders << " random orders, up to " << spec.maxPhotos << " photos…" << std::endl;
         const std::string name = "guide-" + scene.name + (hand ? "-hand" : "");
-        auto r = pipeline::runGuideExperiment(a.work / name, spec, job);
+        auto r = lab::runGuideExperiment(a.work / name, spec, job);
         if (!r) return std::unexpected(r.error());
         std::error_code ec;
         fs::create_directories(a.out, ec);
         const fs::path csv = a.out / (name + ".csv"), png = a.out / (name + ".png");
-        if (auto st = pipeline::writeGuideCsv(csv, *r); !st) return std::unexpected(st.error());
-        if (auto st = pipeline::writeGuidePlot(png, *r); !st) return std::unexpected(st.error());
+        if (auto st = lab::writeGuideCsv(csv, *r); !st) return std::unexpected(st.error());
+        if (auto st = lab::writeGuidePlot(png, *r); !st) return std::unexpected(st.error());
         json curves = json::object();
         for (const auto& c : r->curves) curves[c.order] = c.psnr;
         json j = {{"scene", scene.name},

@@ -1,6 +1,6 @@
 #pragma once
 // `relume bench --only guide`: the paper's mini-dome experiment and its hand-held loop
-// (pipeline/guide_experiment.h) on the bunny and the dragon, with the control PSNR curves printed
+// (lab/guide_experiment.h) on the bunny and the dragon, with the control PSNR curves printed
 // and written as CSV and PNG.
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -24,7 +24,7 @@ struct GuideBenchArgs {
 Expected<nlohmann::json> runGuideBench(const GuideBenchArgs& args, const Job& job);
 
 // `relume bench --only propagation`: each scene fitted without and with sample propagation
-// (pipeline/experiments.h runPropagationExperiment, on its propagationAcquisition).
+// (lab/experiments.h runPropagationExperiment, on its propagationAcquisition).
 Expected<nlohmann::json> runPropagationBench(const GuideBenchArgs& args, const Job& job);
 
 }  // namespace relume::cli

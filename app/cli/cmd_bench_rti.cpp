@@ -3,7 +3,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "pipeline/rti_protocol.h"
+#include "lab/rti_protocol.h"
 
 namespace relume::cli {
 namespace fs = std::filesystem;
@@ -14,12 +14,12 @@ Expected<json> runRtiBench(const RtiBenchArgs& a, const Job& job) {
     if (items.empty())
         items = a.quick ? std::vector<std::string>{"item3"}
                         : std::vector<std::string>{"item1", "item2", "item3", "item5", "item6", "item8", "item9", "item12"};
-    std::vector<pipeline::RtiCandidate> candidates;
+    std::vector<lab::RtiCandidate> candidates;
     for (auto m : model::allModels())
         for (auto d : {model::FitDomain::Linear, model::FitDomain::Srgb}) candidates.push_back({m, d});
     json out = json::array();
     for (const auto& item : items) {
-        auto r = pipeline::runRtiProtocol(a.work / ("rti-protocol-" + item), a.data / "realrti" / item, candidates,
+        auto r = lab::runRtiProtocol(a.work / ("rti-protocol-" + item), a.data / "realrti" / item, candidates,
                                           true, job);
         if (!r) return std::unexpected(r.error());
         json rows = json::array();

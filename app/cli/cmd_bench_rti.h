@@ -1,6 +1,6 @@
 #pragma once
 // `relume bench --only rti`: every reflectance model, in both fit domains, and `auto` on the real
-// RTI sets under the RTI tools' protocol (pipeline/rti_protocol.h), printed as a table.
+// RTI sets under the RTI tools' protocol (lab/rti_protocol.h), printed as a table.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>

@@ -16,7 +16,7 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kFormatsHelp =
-    "camera file formats (README \"Camera files\"):\n"
+    "camera file formats (docs/project-format.md \"Camera files\"):\n"
     "  json       Relume's camera JSON (OpenCV conventions), one camera\n"
     "  mlp        a MeshLab project (.mlp): the camera (VCG shot) of each raster, as MeshLab saves it after\n"
     "             aligning photos to the mesh; the raster's photo file name names the camera\n"
@@ -89,7 +89,11 @@ Status runImport(const ImportArgs& a, const GlobalOptions& g) {
                             image + "\"; using it");
             c = cameras->front().camera;
         }
-        if (!c) return fail(a.file + ": " + c.error().message + (implicitName ? " (the view's first photo is \"" + image + "\")" : ""));
+        if (!c) {
+            Error e = c.error();
+            e.message = a.file + ": " + e.message + (implicitName ? " (the view's first photo is \"" + image + "\")" : "");
+            return std::unexpected(e);
+        }
         camera = *c;
     }
     if (session)
@@ -97,7 +101,7 @@ Status runImport(const ImportArgs& a, const GlobalOptions& g) {
     if (camera && session)
         if (auto st = session->setCamera(view, *camera, std::string("imported (") + io::cameraFormatName(*format) + ")");
             !st)
-            return fail(a.project + ": " + st.error().message);
+            return failWithContext(st.error(), a.project + ": ");
     if (camera && !a.out.empty())
         if (auto st = io::writeCameraFile(a.out, *camera); !st) return st;
 

@@ -1,5 +1,5 @@
 // `relume color`: colour calibration of a view from a ColorChecker Classic photo, or of a chart
-// photo alone (README "Colour calibration").
+// photo alone (docs/method.md "Colour calibration").
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -164,7 +164,11 @@ Status runColor(const ColorArgs& a, const GlobalOptions& g) {
     resolveChart(*session, *view, a.chart, viewRequest);
     if (!a.maskChart.empty()) viewRequest.maskChart = a.maskChart == "on";
     auto report = session->calibrateColor(*view, viewRequest, makeJob(g));
-    if (!report) return fail(report.error().message + "; view \"" + viewName + "\" keeps its previous colours");
+    if (!report) {
+        Error e = report.error();
+        e.message += "; view \"" + viewName + "\" keeps its previous colours";
+        return std::unexpected(e);
+    }
     if (a.json) {
         json j = reportJson(*report, a);
         j["view"] = viewName;
@@ -186,7 +190,7 @@ void addColorCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         "calibrate a view's colours from a photo of an X-Rite ColorChecker Classic (24 patches): the chart is\n"
         "found (or placed with --corners), its patches measured, and a correction fitted that maps them onto\n"
         "the chart's published values; it applies to every photo of the view before projection\n"
-        "(README \"Colour calibration\").\n"
+        "(docs/method.md \"Colour calibration\").\n"
         "Examples:\n"
         "  relume color vase.relume --view front --chart 3            (photo 3 of the project shows the chart)\n"
         "  relume color vase.relume --view front --chart chart.jpg --model matrix --image check.png\n"
@@ -213,7 +217,7 @@ void addColorCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                                                 "chart photo is one of the view's photos); off: the chart was removed")
         ->check(CLI::IsMember({"on", "off"}));
     c->add_option("--image", a->image, "write a before/after PNG of the chart with its patches marked");
-    c->add_flag("--json", a->json, "machine-readable report (README \"JSON output\")");
+    c->add_flag("--json", a->json, "machine-readable report (docs/json.md \"JSON output\")");
     c->callback([a, &g, &code] { code = runCommand([&] { return runColor(*a, g); }); });
 }
 

@@ -4,14 +4,25 @@
 
 #include "cli_common.h"
 #include "cli_json.h"
-#include "pipeline/demo.h"
+#include "lab/demo.h"
 
 namespace relume::cli {
 namespace fs = std::filesystem;
 
-fs::path sharedDataFolder() {
-    if (const char* env = std::getenv("RELUME_DATA")) return env;
-    return RELUME_DEFAULT_DATA_DIR;
+Expected<fs::path> sharedDataFolder() {
+    std::error_code ec;
+    if (const char* env = std::getenv("RELUME_DATA"); env && *env) {
+        if (!fs::is_directory(env, ec))
+            return fail(ErrorCode::NotFound, std::string("RELUME_DATA is \"") + env + "\", which is not a folder; "
+                                             "set it to the sample data folder (meshes/, realrti/ ...)");
+        return fs::path(env);
+    }
+    // Installed: <prefix>/bin/relume finds <prefix>/share/relume/data.
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "relume" / "data";
+    if (!ec && fs::is_directory(installed, ec)) return installed;
+    return fail(ErrorCode::NotFound, "no sample data: set RELUME_DATA to the sample data folder (meshes/, realrti/ ...; "
+                                     "the source tree's is ../shared/data), or install it under " + installed.string());
 }
 
 namespace {
@@ -23,9 +34,15 @@ struct DemoArgs {
 };
 
 Status runDemo(const DemoArgs& a, const GlobalOptions& g) {
-    pipeline::DemoOptions o;
+    lab::DemoOptions o;
     o.out = a.out;
-    o.mesh = a.mesh.empty() ? sharedDataFolder() / "meshes/bunny/bun_zipper.ply" : fs::path(a.mesh);
+    if (a.mesh.empty()) {
+        auto data = sharedDataFolder();
+        if (!data) return std::unexpected(data.error());
+        o.mesh = *data / "meshes/bunny/bun_zipper.ply";
+    } else {
+        o.mesh = a.mesh;
+    }
     if (!a.rti.empty()) o.rti = fs::path(a.rti);
     o.fitPhotos = a.photos;
     o.controlPhotos = a.control;
@@ -34,7 +51,7 @@ Status runDemo(const DemoArgs& a, const GlobalOptions& g) {
     auto m = parseModelOption(a.model);
     if (!m) return std::unexpected(m.error());
     o.model = *m;
-    auto r = pipeline::runDemo(o, makeJob(g));
+    auto r = lab::runDemo(o, makeJob(g));
     if (!r) return std::unexpected(r.error());
     if (a.json) {
         nlohmann::json j = {{"out", r->out.string()},

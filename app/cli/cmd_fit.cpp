@@ -82,18 +82,24 @@ Status runFit(const FitArgs& a, const GlobalOptions& g) {
         auto chosen = pipeline::selectModel(*s, so, makeJob(g));
         if (!chosen) return std::unexpected(chosen.error());
         selection = *chosen;
-    } else if (!a.model.empty() || domain) {
-        auto m = a.model.empty() ? Expected<model::ReflectanceModel>(s->project().settings.model) : parseModelOption(a.model);
-        if (!m) return std::unexpected(m.error());
-        if (auto st = s->setModel(*m, domain); !st) return st;
     }
-    if (!a.propagate.empty() || a.propagateCoverage >= 0 || a.propagateAngle >= 0) {
-        model::PropagationSettings p = s->project().settings.propagation;
-        if (!a.propagate.empty()) p.enabled = a.propagate == "on";
-        if (a.propagateCoverage >= 0) p.minCoverage = a.propagateCoverage;
-        if (a.propagateAngle >= 0) p.maxNormalAngleDeg = a.propagateAngle;
-        if (auto st = s->setPropagation(p); !st) return st;
-    }
+    // The settings this fit asks for: one change (the model chosen by `auto` is one of its own).
+    auto asked = s->inOneEntry("settings", "fit settings", json::object(), [&]() -> Status {
+        if (a.model != "auto" && (!a.model.empty() || domain)) {
+            auto m = a.model.empty() ? Expected<model::ReflectanceModel>(s->project().settings.model) : parseModelOption(a.model);
+            if (!m) return std::unexpected(m.error());
+            if (auto st = s->setModel(*m, domain); !st) return st;
+        }
+        if (!a.propagate.empty() || a.propagateCoverage >= 0 || a.propagateAngle >= 0) {
+            model::PropagationSettings p = s->project().settings.propagation;
+            if (!a.propagate.empty()) p.enabled = a.propagate == "on";
+            if (a.propagateCoverage >= 0) p.minCoverage = a.propagateCoverage;
+            if (a.propagateAngle >= 0) p.maxNormalAngleDeg = a.propagateAngle;
+            if (auto st = s->setPropagation(p); !st) return st;
+        }
+        return {};
+    });
+    if (!asked) return asked;
     const auto start = std::chrono::steady_clock::now();
     pipeline::FitSummary summary;
     auto fit = s->fit(makeJob(g), &summary);
@@ -174,7 +180,7 @@ Status runRender(const RenderArgs& a, const GlobalOptions& g) {
     auto lightLp = parseVector3(a.light, "--light");
     if (!lightLp) return std::unexpected(lightLp.error());
     auto dir = model::normalizedDirection(*lightLp);
-    if (!dir) return fail("--light: " + dir.error().message);
+    if (!dir) return failWithContext(dir.error(), "--light: ");
     const Job job = makeJob(g);
     auto fit = s->fit(job);
     if (!fit) return std::unexpected(fit.error());
@@ -296,7 +302,7 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         ->check(CLI::Range(2, 20));
     cFit->add_option("--propagate", fitArgs->propagate,
                      "on|off: vertices that few photos reach borrow samples from similar\n"
-                     "neighbours (README \"Propagation\"; on by default; saved in the project)")
+                     "neighbours (docs/method.md \"Propagation\"; on by default; saved in the project)")
         ->check(CLI::IsMember({"on", "off"}));
     cFit->add_option("--propagate-coverage", fitArgs->propagateCoverage,
                      "propagation: vertices with fewer samples than this share of the photos\n"
@@ -332,7 +338,7 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto expArgs = std::make_shared<ExportArgs>();
     auto* cExp = app.add_subcommand(
         "export",
-        "write the fitted model with per-vertex coefficients as binary PLY and/or glTF (README \"PLY output\",\n"
+        "write the fitted model with per-vertex coefficients as binary PLY and/or glTF (docs/project-format.md \"PLY output\",\n"
         "\"glTF output\"). Example:\n"
         "  relume export vase.relume --ply vase.ply --gltf vase.glb");
     cExp->add_option("project", expArgs->project, "project folder")->required();
@@ -344,13 +350,13 @@ void addFitCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
     auto covArgs = std::make_shared<CoverageArgs>();
     auto* cCov = app.add_subcommand(
         "coverage",
-        "how well each view's visible vertices are covered by the photos so far (README \"Coverage\"): counts,\n"
+        "how well each view's visible vertices are covered by the photos so far (docs/method.md \"Coverage\"): counts,\n"
         "largest angular gaps, \"enough\" or \"not yet\" with the reason, and a coverage image per view\n"
         "(unobserved magenta, under-determined orange, fitted green → red by gap)");
     cCov->add_option("project", covArgs->project, "project folder")->required();
     cCov->add_option("--view", covArgs->view, "one view (name or index); default: every view");
     cCov->add_option("--image", covArgs->image, "with --view: where to write its image (default: cache/coverage/<view>.png)");
-    cCov->add_flag("--json", covArgs->json, "machine-readable output (README \"JSON output\")");
+    cCov->add_flag("--json", covArgs->json, "machine-readable output (docs/json.md \"JSON output\")");
     cCov->callback([covArgs, &g, &code] { code = runCommand([&] { return runCoverage(*covArgs, g); }); });
 }
 

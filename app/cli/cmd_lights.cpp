@@ -59,7 +59,7 @@ Status runSphere(const SphereArgs& a, const GlobalOptions& g) {
                 points.push_back(*p);
             }
             auto fitted = calib::fitOutline(points, a.ellipse);
-            if (!fitted) return fail("--rim: " + fitted.error().message);
+            if (!fitted) return failWithContext(fitted.error(), "--rim: ");
             spheres.push_back(*fitted);
         }
         if (auto st = s->setSpheres(*view, spheres); !st) return st;
@@ -121,24 +121,30 @@ Status runLights(const LightsArgs& a, const GlobalOptions& g) {
         auto l = parseVector3(item.substr(eq + 1), "--set");
         if (!l) return std::unexpected(l.error());
         auto d = model::normalizedDirection(*l);
-        if (!d) return fail("--set " + item + ": " + d.error().message);
+        if (!d) return failWithContext(d.error(), "--set " + item + ": ");
         if (!s->project().findPhoto(id)) return fail("--set: no photo " + std::to_string(id));
         sets.emplace_back(id, *d);
     }
-    for (const auto& [id, light] : sets)
-        if (auto st = s->setLight(id, light); !st) return st;
-    if (!a.importLp.empty()) {
-        auto r = s->importLp(views.front(), a.importLp);
-        if (!r) return std::unexpected(r.error());
-        notes = r->notes;
-    }
+    // Everything this command changes is one change: one journal entry, undone as one.
+    auto changed = s->inOneEntry("lights", "lights of " + std::to_string(views.size()) + " view(s)", {{"all", a.all}},
+                                 [&]() -> Status {
+        for (const auto& [id, light] : sets)
+            if (auto st = s->setLight(id, light); !st) return st;
+        if (!a.importLp.empty()) {
+            auto r = s->importLp(views.front(), a.importLp);
+            if (!r) return std::unexpected(r.error());
+            notes = r->notes;
+        }
+        if (!editing)
+            for (int v : views) {
+                auto d = s->detectLights(v, a.all, makeJob(g));
+                if (!d) return std::unexpected(d.error());
+            }
+        return {};
+    });
+    if (!changed) return changed;
     if (!a.exportLp.empty())
         if (auto st = s->exportLp(views.front(), a.exportLp); !st) return st;
-    if (!editing)
-        for (int v : views) {
-            auto d = s->detectLights(v, a.all, makeJob(g));
-            if (!d) return std::unexpected(d.error());
-        }
     json photos = json::array();
     for (const auto& p : s->project().photos)
         if (std::find(views.begin(), views.end(), p.view) != views.end()) photos.push_back(photoLightJson(*s, p));

@@ -52,7 +52,10 @@ Status runNew(const NewArgs& a) {
     if (!m) return std::unexpected(m.error());
     model::Settings settings;
     settings.model = *m;
-    auto s = pipeline::Session::create(a.project, a.mesh, settings);
+    pipeline::OpenOptions o;
+    o.command = "relume new";
+    o.events = noticePrinter();
+    auto s = pipeline::Session::create(a.project, a.mesh, settings, o);
     if (!s) return std::unexpected(s.error());
     const auto notes = s->meshReport().notes();
     if (a.json) {
@@ -73,19 +76,27 @@ Status runAddView(const AddViewArgs& a, const GlobalOptions& g) {
     std::string how;
     auto camera = a.camera.empty() ? pipeline::cameraFromPhoto(a.fromPhoto, a.focal, &how) : io::readCameraFile(a.camera);
     if (!camera) return std::unexpected(camera.error());
-    auto view = s->addView(*camera, a.name);
-    if (!view) return std::unexpected(view.error());
-    if (a.camera.empty()) {
+    int view = 0;
+    // The view and, from a photo, its placeholder pose: one change.
+    const std::string shown = a.name.empty() ? "view" + std::to_string(s->project().views.size()) : a.name;
+    auto added = s->inOneEntry("view add", "added view \"" + shown + "\" (pose from a photo, not aligned)", {{"view", shown}},
+                               [&]() -> Status {
+        auto v = s->addView(*camera, a.name);
+        if (!v) return std::unexpected(v.error());
+        view = *v;
+        if (!a.camera.empty()) return {};
         // The pose is not known yet: say so wherever the view's camera is shown.
-        if (auto st = s->setCamera(*view, *camera, "from photo (focal: " + how + "; " + std::string(model::kPoseNotAligned) + ")"); !st)
-            return std::unexpected(st.error());
+        return s->setCamera(view, *camera, "from photo (focal: " + how + "; " + std::string(model::kPoseNotAligned) + ")");
+    });
+    if (!added) return added;
+    if (a.camera.empty()) {
         if (!a.json)
             std::cout << "focal " << camera->fx << " px (" << how
                       << "); the pose is unknown: align the view before fitting (relume align --points)\n";
     }
-    const auto& name = s->project().views[*view].name;
-    if (a.json) printJson({{"view", *view}, {"name", name}});
-    else std::cout << "added view " << *view << " \"" << name << "\" (" << camera->width << "×" << camera->height << ")\n";
+    const auto& name = s->project().views[view].name;
+    if (a.json) printJson({{"view", view}, {"name", name}});
+    else std::cout << "added view " << view << " \"" << name << "\" (" << camera->width << "×" << camera->height << ")\n";
     return {};
 }
 

@@ -1,4 +1,4 @@
-// `relume suggest`: where to put the lamp next for a view (README "Next light").
+// `relume suggest`: where to put the lamp next for a view (docs/method.md "Next light").
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -87,7 +87,7 @@ void addSuggestCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
         "where to put the lamp next for a view: every visible vertex votes for the light that fills the middle\n"
         "of its largest angular gap, and the heaviest directions are scored by simulating each (its shadow\n"
         "map and the gain of every vertex it lights); with --candidates, the candidate directions are ranked\n"
-        "(README \"Next light\"). Samples of every view count. Changes nothing in the project.\n"
+        "(docs/method.md \"Next light\"). Samples of every view count. Changes nothing in the project.\n"
         "Examples:\n"
         "  relume suggest vase.relume --view front\n"
         "  relume suggest vase.relume --view front --candidates dome.lp --exclude-used --count 5 --json");
@@ -107,9 +107,9 @@ void addSuggestCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                   "has, over the lamp's reach, weighted by the vertex's share of the image; scored on the CPU), light\n"
                   "(default with --candidates; the angle to the nearest light that gave the vertex a kept sample, the\n"
                   "mean over the vertices it lights; on the GPU with --device gpu) or reflection (METHOD.md and the\n"
-                  "paper: the distance in θ = ∠(R, E), summed); README \"Next light\"")
+                  "paper: the distance in θ = ∠(R, E), summed); docs/method.md \"Next light\"")
         ->check(CLI::IsMember({"coverage", "light", "reflection"}));
-    c->add_flag("--json", a->json, "machine-readable: a list, best first (README \"JSON output\")");
+    c->add_flag("--json", a->json, "machine-readable: a list, best first (docs/json.md \"JSON output\")");
     c->callback([a, &g, &code] { code = runCommand([&] { return runSuggest(*a, g); }); });
 }
 

@@ -1,5 +1,5 @@
 # The studio's parts that exist so far: its GL context (a gpu::Context on Qt). The application
-# itself (Qt Widgets + QOpenGLWidget, README "Roadmap") builds on them.
+# itself (Qt Widgets + QOpenGLWidget, still to come) builds on them.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Gui)
 
 add_library(relume_studio_gl STATIC qt_gl_context.cpp)

@@ -36,6 +36,11 @@ public:
         if (!m_context->makeCurrent(m_surface.get())) return fail("the Qt GL context cannot be made current");
         return {};
     }
+    void doneCurrent() override {
+        if (m_context->thread() == QThread::currentThread()) m_context->doneCurrent();
+    }
+    // Qt creates contexts on the GUI thread only: called there, the new one shares this one's objects.
+    Expected<std::unique_ptr<gpu::Context>> createShared() const override { return createQtContext(m_context.get()); }
 
 private:
     // The context goes first (it releases itself from the surface), then the surface. GL objects

@@ -158,8 +158,9 @@ Expected<MiRefineResult> refineByMutualInformation(const model::Mesh& mesh, cons
     current.dist = {0, 0, 0, 0, 0};
     const SceneDepth depth = sceneDepth(mesh, current);
     if (depth.median <= 0)
-        return fail("the mesh does not appear in the photo from this camera (no vertex projects into the "
-                    "image); give a start camera that sees the object (--init or --points)");
+        return fail(ErrorCode::NoStartCamera,
+                    "the mesh does not appear in the photo from this camera (no vertex projects into the "
+                    "image); give a start camera that sees the object (a camera, or picked point pairs)");
 
     const Renders renders{mesh, occlusion, againstPhotos ? aligned : nullptr, options.kind, raster};
     MiRefineResult result;

@@ -72,7 +72,7 @@ struct MiRefineOptions {
 
 // The defaults when the photo is compared with aligned photos (photo_texture.h) instead of with
 // geometric renders: photo against photo has one sharp peak of MI, so two scales and one simplex
-// run each reach a tenth of a pixel (README "Alignment"), in a quarter of the renders; only the
+// run each reach a tenth of a pixel (docs/method.md "Alignment"), in a quarter of the renders; only the
 // overlap counts (pixels no aligned photo sees carry nothing to compare).
 MiRefineOptions miOptionsAgainstPhotos();
 

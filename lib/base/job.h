@@ -28,6 +28,18 @@ public:
     }
     // Worker threads for data-parallel loops; 0 means one per hardware thread.
     int threads() const;
+    // Whether someone can cancel it.
+    bool cancellable() const { return m_cancel != nullptr; }
+    // The same job (cancellation, threads), its progress also given to `also`, after its own.
+    Job alsoReporting(ProgressFn also) const {
+        ProgressFn own = m_progress;
+        return Job(
+            [own, also](double f, const std::string& stage) {
+                if (own) own(f, stage);
+                also(f, stage);
+            },
+            m_cancel, m_threads);
+    }
 
     // A job that reports nothing and is never cancelled, for tests and one-off calls.
     static const Job& quiet();

@@ -270,8 +270,9 @@ Expected<ChartMeasurement> measureChart(const cv::Mat& photo, const ChartReferen
     }
     auto detector = cv::mcc::CCheckerDetector::create();
     if (!detector->process(srgb8, cv::mcc::MCC24, 1))
-        return fail("no ColorChecker Classic found in the photo; check that all 24 patches are visible, or give "
-                    "the outer corners of its four corner patches by hand (--corners)");
+        return fail(ErrorCode::ChartNotFound,
+                    "no ColorChecker Classic found in the photo; check that all 24 patches are visible, or give "
+                    "the outer corners of its four corner patches by hand");
     const auto checker = detector->getBestColorChecker();
     const auto box = checker->getBox();
     if (box.size() != 4) return fail("the chart detector returned an unexpected outline");

@@ -1,5 +1,5 @@
 #pragma once
-// Finding the ColorChecker Classic in a photo and measuring its patches (README "Colour
+// Finding the ColorChecker Classic in a photo and measuring its patches (docs/method.md "Colour
 // calibration"). The chart is found by OpenCV's mcc detector, or placed from four corners the
 // user gives. Either way the patch order is then checked against the reference: the chart may be
 // upside down or mirrored in the frame (a mirror, a flipped scan), and the order whose colours a

@@ -1,5 +1,5 @@
 #pragma once
-// The colour correction fitted from a measured chart (README "Colour calibration"): the paper's
+// The colour correction fitted from a measured chart (docs/method.md "Colour calibration"): the paper's
 // gain and offset per channel (default), or a 3×3 matrix and offset. Fitted by least squares on
 // the usable patches, either on linear sRGB values (the paper; bright patches weigh most) or on
 // CIE Lab D50 (perceptual: every patch weighs by how different it looks), the latter by

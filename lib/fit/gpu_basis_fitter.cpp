@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "gpu/chunk_plan.h"
 #include "gpu/shaders.h"
 
 namespace relume::fit {
@@ -49,15 +50,15 @@ Status GpuBasisFitter::fit(const samples::NormalEquations& eq, const FitOptions&
     const std::size_t perVertex = stride * sizeof(double) + sizeof(std::uint32_t) + floats * sizeof(float) + sizeof(std::int32_t);
 
     // The rows buffer is the largest.
-    std::size_t chunk = gpuFitChunk(m_context->info(), gpuOptions.memoryBudget, perVertex, stride * sizeof(double), n);
+    std::size_t chunk = gpu::chunkVertices(m_context->info(), gpuOptions.memoryBudget, n, perVertex, stride * sizeof(double));
     Expected<ChunkBuffers> buffers = allocate(chunk, stride, floats);
     while (!buffers && chunk > 4096) {
         chunk /= 2;
         buffers = allocate(chunk, stride, floats);
     }
     if (!buffers)
-        return fail("the GPU fit cannot allocate its buffers even for " + std::to_string(chunk) + " vertices (" +
-                    buffers.error().message + "); lower --gpu-memory-budget or use --device cpu");
+        return fail(ErrorCode::GpuMemory, "the GPU fit cannot allocate its buffers even for " + std::to_string(chunk) + " vertices (" +
+                    buffers.error().message + "); a smaller GPU memory budget processes it in chunks, or the CPU does it");
 
     m_program.set("uTerms", info.terms);
     m_program.set("uStride", static_cast<int>(stride));

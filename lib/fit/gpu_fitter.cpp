@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "gpu/chunk_plan.h"
 #include "gpu/shaders.h"
 
 namespace relume::fit {
@@ -30,15 +31,6 @@ Expected<ChunkBuffers> allocate(std::size_t vertices) {
 
 }  // namespace
 
-std::size_t gpuFitChunk(const gpu::DeviceInfo& device, std::size_t memoryBudget, std::size_t bytesPerVertex,
-                        std::size_t largestBytesPerVertex, std::size_t vertices) {
-    const std::size_t budget = memoryBudget ? memoryBudget : device.defaultMemoryBudget();
-    std::size_t chunk = std::max<std::size_t>(1024, budget / bytesPerVertex);
-    if (device.maxStorageBlockBytes > 0)
-        chunk = std::min(chunk, static_cast<std::size_t>(device.maxStorageBlockBytes) / largestBytesPerVertex);
-    return std::min(chunk, vertices);
-}
-
 Expected<GpuFitter> GpuFitter::create(gpu::Context& context) {
     if (auto st = context.makeCurrent(); !st) return std::unexpected(st.error());
     auto program = gpu::loadComputeProgram("fit_moments.comp");
@@ -54,8 +46,8 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
     out.resize(moments.model(), n);
     if (n == 0) return {};
 
-    std::size_t chunk =
-        gpuFitChunk(m_context->info(), gpuOptions.memoryBudget, kGpuFitBytesPerVertex, 19 * sizeof(double), n);
+    std::size_t chunk = gpu::chunkVertices(m_context->info(), gpuOptions.memoryBudget, n, kGpuFitBytesPerVertex,
+                                           19 * sizeof(double));
 
     // Allocate once for the chunk size, halving it while the driver runs out of memory.
     Expected<ChunkBuffers> buffers = allocate(chunk);
@@ -64,8 +56,8 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
         buffers = allocate(chunk);
     }
     if (!buffers)
-        return fail("the GPU fit cannot allocate its buffers even for " + std::to_string(chunk) + " vertices (" +
-                    buffers.error().message + "); lower --gpu-memory-budget or use --device cpu");
+        return fail(ErrorCode::GpuMemory, "the GPU fit cannot allocate its buffers even for " + std::to_string(chunk) + " vertices (" +
+                    buffers.error().message + "); a smaller GPU memory budget processes it in chunks, or the CPU does it");
 
     m_program.set("uMinSpread1", options.minSpread[0]);
     m_program.set("uMinSpread2", options.minSpread[1]);
@@ -79,8 +71,8 @@ Status GpuFitter::fit(const samples::Moments& moments, const FitOptions& options
         auto c = gpu::Buffer::create(n * 12 * sizeof(float));
         auto d = gpu::Buffer::create(n * sizeof(std::int32_t));
         if (!c || !d)
-            return fail("the GPU fit cannot keep its results on the GPU (" + (!c ? c.error() : d.error()).message +
-                        "); lower --gpu-memory-budget or use --device cpu");
+            return fail(ErrorCode::GpuMemory, "the GPU fit cannot keep its results on the GPU (" + (!c ? c.error() : d.error()).message +
+                        "); a smaller GPU memory budget processes it in chunks, or the CPU does it");
         m_residentCoefficients = std::move(*c);
         m_residentDegrees = std::move(*d);
     }

@@ -33,12 +33,6 @@ struct ResidentFit {
 // The GPU bytes a chunk of `vertices` takes (moments, counts, coefficients, degrees).
 constexpr std::size_t kGpuFitBytesPerVertex = 19 * sizeof(double) + sizeof(std::uint32_t) + 12 * sizeof(float) + sizeof(std::int32_t);
 
-// Vertices a chunk of a GPU fit holds: the memory budget (0: the device's default) over the
-// bytes a vertex takes in all buffers, no more than the driver's storage-block limit allows the
-// largest buffer (`largestBytesPerVertex` a vertex), at least 1024, at most `vertices`.
-std::size_t gpuFitChunk(const gpu::DeviceInfo& device, std::size_t memoryBudget, std::size_t bytesPerVertex,
-                        std::size_t largestBytesPerVertex, std::size_t vertices);
-
 class GpuFitter {
 public:
     // Compiles the shader; the context must be current. Fails with the driver's log.

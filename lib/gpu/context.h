@@ -1,7 +1,8 @@
 #pragma once
 // A current OpenGL 4.3+ core context, whoever made it: the headless EGL context (CLI, tests,
 // benchmarks) or the studio's Qt context (app/studio/qt_gl_context.h). GPU work takes a Context& and runs on the thread
-// where it is current. Headers of this module carry no GL types, so that the modules using it stay
+// where it is current; a context is current on one thread at a time, and contexts of one share
+// group (createShared) see each other's objects, each from its own thread. Headers of this module carry no GL types, so that the modules using it stay
 // free of GL headers; only their gpu_*.cpp files include epoxy.
 #include <array>
 #include <cstddef>
@@ -35,6 +36,13 @@ public:
 
     // Makes the context current on the calling thread.
     virtual Status makeCurrent() = 0;
+    // Releases it from the calling thread, so that another thread can make it current.
+    virtual void doneCurrent() = 0;
+    // A new context in this one's share group: buffers, programs and sync objects made on either
+    // are seen by both. Not current anywhere when returned; make it current on the thread that
+    // uses it (the viewer's, while the worker computes on this one). Fails with the driver's
+    // reason when it cannot share.
+    virtual Expected<std::unique_ptr<Context>> createShared() const = 0;
     const DeviceInfo& info() const { return m_info; }
 
 protected:

@@ -71,6 +71,39 @@ Expected<Buffer> uploadBuffer(const void* data, std::size_t bytes) {
     return Buffer::create(std::max<std::size_t>(bytes, 4), bytes ? data : nullptr);
 }
 
+Expected<Fence> Fence::insert() {
+    Fence f(NoCreate);
+    f.m_sync = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    if (!f.m_sync) return fail(ErrorCode::GpuUnavailable, "the GPU gives no fence (glFenceSync failed)");
+    glFlush();
+    return f;
+}
+
+Fence::~Fence() {
+    if (m_sync) glDeleteSync(static_cast<GLsync>(m_sync));
+}
+
+Fence::Fence(Fence&& other) noexcept : m_sync(std::exchange(other.m_sync, nullptr)) {}
+
+Fence& Fence::operator=(Fence&& other) noexcept {
+    if (this != &other) {
+        if (m_sync) glDeleteSync(static_cast<GLsync>(m_sync));
+        m_sync = std::exchange(other.m_sync, nullptr);
+    }
+    return *this;
+}
+
+void Fence::waitOnGpu() const {
+    if (m_sync) glWaitSync(static_cast<GLsync>(m_sync), 0, GL_TIMEOUT_IGNORED);
+}
+
+bool Fence::waitOnCpu(double timeoutSeconds) const {
+    if (!m_sync) return true;
+    const auto ns = static_cast<GLuint64>(std::max(0.0, timeoutSeconds) * 1e9);
+    const GLenum r = glClientWaitSync(static_cast<GLsync>(m_sync), GL_SYNC_FLUSH_COMMANDS_BIT, ns);
+    return r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED;
+}
+
 Buffer::~Buffer() {
     if (m_id) glDeleteBuffers(1, &m_id);
 }

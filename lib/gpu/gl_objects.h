@@ -34,6 +34,12 @@ public:
     std::size_t size() const { return m_size; }
     bool empty() const { return m_id == 0; }
 
+    // Forgets the buffer without deleting it: for a context that is gone (its objects went with it).
+    void release() noexcept {
+        m_id = 0;
+        m_size = 0;
+    }
+
     Status upload(std::size_t offset, std::size_t bytes, const void* data);
     Status download(std::size_t offset, std::size_t bytes, void* out) const;
     // Copies bytes from another buffer on the GPU, without a round trip through the CPU.
@@ -43,6 +49,31 @@ public:
 private:
     std::uint32_t m_id = 0;
     std::size_t m_size = 0;
+};
+
+// A point in a context's command stream that other contexts of its share group can wait for:
+// the worker inserts one after writing a buffer, a viewer waits on it before reading the buffer.
+class Fence {
+public:
+    explicit Fence(NoCreateT) noexcept {}
+    // After the commands issued so far on the current context; flushes them so that a wait on
+    // another context cannot stall forever.
+    static Expected<Fence> insert();
+    ~Fence();
+    Fence(Fence&& other) noexcept;
+    Fence& operator=(Fence&& other) noexcept;
+    Fence(const Fence&) = delete;
+    Fence& operator=(const Fence&) = delete;
+
+    bool empty() const { return m_sync == nullptr; }
+    // Makes the current context's later commands wait for the fence (on the GPU; the CPU goes on).
+    void waitOnGpu() const;
+    // Blocks the calling thread until the fence is signalled, at most `timeoutSeconds`; false on timeout.
+    bool waitOnCpu(double timeoutSeconds) const;
+    void release() noexcept { m_sync = nullptr; }  // as Buffer::release
+
+private:
+    void* m_sync = nullptr;  // a GLsync, kept opaque: this header carries no GL types
 };
 
 // A buffer holding `bytes` of data (at least 4 bytes, so that an empty array still binds).

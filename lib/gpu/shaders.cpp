@@ -36,7 +36,7 @@ Expected<std::string> expand(std::string_view name, int depth) {
         if (first != std::string::npos && line.find_first_not_of(" \t") == first) {
             const auto end = line.find('"', first + 10);
             auto included = expand(line.substr(first + 10, end - first - 10), depth + 1);
-            if (!included) return fail(std::string(name) + ": " + included.error().message);
+            if (!included) return failWithContext(included.error(), std::string(name) + ": ");
             out += *included + "\n";
         } else {
             out += line + "\n";

@@ -7,7 +7,7 @@
 // they map to Relume's model (OpenCV: x_cam = R·x_world + t, camera looking down +z, image x
 // right and y down, pixel (0,0) = centre of the top-left pixel) are written at the top of each
 // format's file: camera_format_meshlab.cpp, camera_format_colmap.cpp, camera_format_metashape.cpp.
-// README "Camera files" sums them up.
+// docs/project-format.md "Camera files" sums them up.
 
 namespace relume::io {
 namespace fs = std::filesystem;
@@ -92,9 +92,10 @@ Expected<model::Camera> pickCamera(const std::vector<NamedCamera>& cameras, cons
     }
     if (cameras.size() == 1 && (wanted.empty() || cameras.front().image.empty())) return cameras.front().camera;
     if (wanted.empty())
-        return fail("the file holds " + std::to_string(cameras.size()) + " cameras (" + names() +
-                    "); choose one with --image NAME");
-    return fail("no camera for image \"" + wanted + "\" in the file (it has: " + names() + "); choose one with --image NAME");
+        return fail(ErrorCode::AmbiguousCamera,
+                    "the file holds " + std::to_string(cameras.size()) + " cameras (" + names() + "); choose one by its image name");
+    return fail(ErrorCode::AmbiguousCamera,
+                "no camera for image \"" + wanted + "\" in the file (it has: " + names() + "); choose one by its image name");
 }
 
 }  // namespace relume::io

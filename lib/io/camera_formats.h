@@ -2,7 +2,7 @@
 // Camera files of other tools, converted to and from Relume's one camera model (model::Camera,
 // OpenCV conventions). Each format's conventions are documented where it is converted
 // (camera_format_meshlab.cpp, camera_format_colmap.cpp, camera_format_metashape.cpp) and in
-// README "Camera files":
+// docs/project-format.md "Camera files":
 //   json       Relume's camera JSON (io/camera_json.h), one camera
 //   mlp        a MeshLab project: the VCG shots of its rasters
 //   colmap     a COLMAP text model: cameras.txt + images.txt (either file, or their folder)

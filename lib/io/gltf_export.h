@@ -1,5 +1,5 @@
 #pragma once
-// Export of the fitted model as glTF 2.0 (README "glTF output"): one mesh of triangles with
+// Export of the fitted model as glTF 2.0 (docs/project-format.md "glTF output"): one mesh of triangles with
 // POSITION, NORMAL and COLOR_0 (a preview: the model lit and seen along the normal, linear RGB,
 // so that any glTF viewer shows the object), and custom attributes that carry the model:
 // `_RELUME_COEFFS_<k>` (VEC4 float; float i of a vertex's coefficients, in the order of

@@ -1,5 +1,5 @@
 #pragma once
-// Export of the fitted model as binary little-endian PLY (README "PLY output"): per vertex
+// Export of the fitted model as binary little-endian PLY (docs/project-format.md "PLY output"): per vertex
 // `x y z nx ny nz`, for models read in the local frame its tangent `tx ty tz` and z axis
 // `relume_frame_nx relume_frame_ny relume_frame_nz` (the normal, or the view axis), the model's
 // coefficients (float, model::coefficientNames: `relume_r0..relume_b3` for the polynomial

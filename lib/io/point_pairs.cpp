@@ -96,7 +96,7 @@ Status writePointPairs(const std::filesystem::path& path, const PointPairsFile& 
     // Round trip through the reader so a bad entry (both or neither of mesh/vertex, NaN) is
     // refused here rather than when the file is read back.
     if (auto check = pointPairsFromJson(j); !check)
-        return fail("not writing " + path.string() + ": " + check.error().message);
+        return failWithContext(check.error(), "not writing " + path.string() + ": ");
     return writeFileAtomic(path, j.dump(2) + "\n");
 }
 

@@ -108,7 +108,7 @@ Expected<std::optional<Eigen::Vector3d>> directionFromJson(const json& j, const 
     const auto& l = j[key];
     auto dir = model::normalizedDirection(
         Eigen::Vector3d(l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>()));
-    if (!dir) return fail("photo " + std::to_string(photo) + ": " + key + ": " + dir.error().message);
+    if (!dir) return failWithContext(dir.error(), "photo " + std::to_string(photo) + ": " + key + ": ");
     return std::optional<Eigen::Vector3d>(*dir);
 }
 
@@ -190,17 +190,17 @@ Expected<model::Project> projectFromJson(const json& j) {
             for (const auto& other : p.views)
                 if (other.name == view.name) return fail("two views are named \"" + view.name + "\"");
             auto cam = cameraFromJson(v.at("camera"));
-            if (!cam) return fail("view \"" + view.name + "\": " + cam.error().message);
+            if (!cam) return failWithContext(cam.error(), "view \"" + view.name + "\": ");
             view.camera = *cam;
             view.cameraSource = v.value("camera_source", "given");
             for (const auto& sj : v.value("spheres", json::array())) {
                 auto sphere = sphereFromJson(sj);
-                if (!sphere) return fail("view \"" + view.name + "\": " + sphere.error().message);
+                if (!sphere) return failWithContext(sphere.error(), "view \"" + view.name + "\": ");
                 view.spheres.push_back(*sphere);
             }
             if (v.contains("color") && !v["color"].is_null()) {
                 auto color = colorCorrectionFromJson(v["color"]);
-                if (!color) return fail("view \"" + view.name + "\": " + color.error().message);
+                if (!color) return failWithContext(color.error(), "view \"" + view.name + "\": ");
                 if (!color->chartFile.empty())
                     if (auto st = checkInsideProject(color->chartFile, "view \"" + view.name + "\": the chart photo"); !st)
                         return std::unexpected(st.error());
@@ -334,14 +334,16 @@ Expected<model::Project> loadProject(const fs::path& folder) {
         return fail(folder.string() + ": no such project folder (create one with `relume new`)");
     const fs::path manifest = folder / kManifestName;
     auto text = readFile(manifest);
-    if (!text) return fail(folder.string() + " is not a Relume project: " + text.error().message);
+    if (!text) return failWithContext(text.error(), folder.string() + " is not a Relume project: ");
     json j = json::parse(*text, nullptr, false);
     if (j.is_discarded()) return fail(manifest.string() + ": not valid JSON (corrupt or truncated)");
     return withContext(projectFromJson(j), manifest.string() + ": ");
 }
 
+std::string manifestText(const model::Project& p) { return projectToJson(p).dump(2) + "\n"; }
+
 Status saveProject(const fs::path& folder, const model::Project& p) {
-    return writeFileAtomic(folder / kManifestName, projectToJson(p).dump(2) + "\n");
+    return writeFileAtomic(folder / kManifestName, manifestText(p));
 }
 
 fs::path cacheFolder(const fs::path& projectFolder) { return projectFolder / "cache"; }
@@ -368,7 +370,8 @@ std::string ownPart(const fs::path& rel) {
     const std::string first = rel.begin()->string();
     if (first == kManifestName || first.starts_with(std::string(".") + kManifestName)) return "its manifest";
     if (first == kLockName || first.starts_with(std::string(".") + kLockName)) return "its lock file";
-    for (const char* folder : {"mesh", "photos", "charts", "cache"})
+    if (first == "journal.jsonl") return "its journal";
+    for (const char* folder : {"mesh", "photos", "charts", "cache", "history", "trash"})
         if (first == folder) return std::string("its ") + folder + "/ folder";
     return "";
 }
@@ -393,7 +396,8 @@ Status checkOutputPath(const fs::path& projectFolder, const fs::path& output, co
     const fs::path project = resolved(projectFolder);
     const fs::path out = resolved(output);
     const std::string refused = option + ": " + output.string() + " would write over ";
-    const std::string where = "; write it outside the project's manifest, mesh/, photos/, charts/ and cache/";
+    const std::string where =
+        "; write it outside the project's manifest, journal, mesh/, photos/, charts/, cache/, history/ and trash/";
     if (hardLinkedIntoProject(out, project)) return fail(refused + "a file of the project (a hard link to it)" + where);
     if (!within(out, project) && out != project) return {};
     // The command's own folder, as long as it really lies in the cache (not, through a link placed

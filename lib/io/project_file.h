@@ -27,7 +27,7 @@ nlohmann::json modelSelectionToJson(const model::ModelSelection& selection);
 // A sphere outline as the manifest stores it: {"center":[x,y],"radius","rim_residual",
 // "rim_points","ellipse":null|{"a","b","angle"}} (pixels, radians).
 nlohmann::json sphereToJson(const model::SphereOutline& o);
-// A view's colour correction as the manifest stores it (README "Project file"): "model",
+// A view's colour correction as the manifest stores it (docs/project-format.md "Project file"): "model",
 // "space", "matrix" (3 rows), "offset", "curve", "gamma", "chart_file", "chart_photo", "reference",
 // "delta_e_before", "delta_e_after", "patches_used", "chart_corners", "mask_chart".
 nlohmann::json colorCorrectionToJson(const model::ColorCorrection& c);
@@ -36,6 +36,8 @@ nlohmann::json projectToJson(const model::Project& p);
 // Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer.
 Expected<model::Project> loadProject(const std::filesystem::path& folder);
 Status saveProject(const std::filesystem::path& folder, const model::Project& p);
+// The bytes saveProject writes.
+std::string manifestText(const model::Project& p);
 
 std::filesystem::path cacheFolder(const std::filesystem::path& projectFolder);
 

@@ -1,5 +1,5 @@
 #pragma once
-// One writer at a time (README "Files"). A command that changes a project holds an exclusive
+// One writer at a time (docs/project-format.md "Files"). A command that changes a project holds an exclusive
 // lock on PROJECT/project.lock (flock(2): the kernel releases it when the process ends, killed or
 // not, so a lock left by a dead process is simply free again) and writes who holds it into the
 // file (pid, command, host, start time), so that a second writer can say who has the project.

@@ -1,5 +1,5 @@
 #pragma once
-// A view's colour correction from a colour chart (README "Colour calibration"): linear camera
+// A view's colour correction from a colour chart (docs/method.md "Colour calibration"): linear camera
 // RGB in, linear sRGB (D65) out, as out = matrix · in + offset (after an optional tone curve). The per-channel model has a
 // diagonal matrix (the paper's gain and offset per channel); the matrix model a full 3×3. It is
 // applied to every photo of the view before its samples enter the fit, and to control photos

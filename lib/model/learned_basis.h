@@ -1,5 +1,5 @@
 #pragma once
-// The basis of the `learned` reflectance model (README "Reflectance models"): a few light
+// The basis of the `learned` reflectance model (docs/method.md "Reflectance models"): a few light
 // functions shared by every vertex of a project, learned from its samples
 // (samples/basis_learning.h) instead of fixed in advance. Each function is tabulated on a
 // G × G grid over the octahedral map of the hemisphere in the vertex's local frame and read by

@@ -44,7 +44,7 @@ inline bool poseAligned(const View& v) { return v.cameraSource.find(kPoseNotAlig
 std::optional<std::string> viewNameProblem(std::string_view name);
 
 struct Photo {
-    int id = 0;                // stable, never reused within a project
+    int id = 0;                // stable, never reused within a project (unless its addition is undone)
     std::string file;          // relative to the project folder, e.g. "photos/0003_img.jpg"
     std::string originalName;  // base name as given by the user (matches .lp entries)
     int view = 0;              // index into Project::views

@@ -1,5 +1,5 @@
 #pragma once
-// The per-vertex reflectance models (README "Reflectance models"). Every model is linear in its
+// The per-vertex reflectance models (docs/method.md "Reflectance models"). Every model is linear in its
 // coefficients: per vertex and colour channel, f = Σ_j c_j φ_j, with basis functions φ_j of the
 // light in the vertex's local frame (tangent, bitangent, normal: model/tangent_frame.h) and of the
 // view (x = R·E with R = 2 (N·L) N − L, E the unit vector from the surface to the camera centre).

@@ -4,7 +4,7 @@
 // it. Frisvad's construction ("Building an orthonormal basis from a 3D unit vector without
 // normalization", 2012), taken in the frame (x, −y, −z) of the world, i.e. the RTI light frame of
 // a camera with R = I: continuous everywhere except near N = +z, where a fixed frame takes over.
-// For an RTI relief (camera R = I, normals near −z, README "RTI relief") T is the image's x axis
+// For an RTI relief (camera R = I, normals near −z, docs/method.md "RTI relief") T is the image's x axis
 // and B its up axis, as RTI tools assume. Exports write T (B = N × T).
 #include <Eigen/Core>
 #include <Eigen/Geometry>

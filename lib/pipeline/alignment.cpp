@@ -38,8 +38,9 @@ Expected<model::Camera> cameraFromPhoto(const std::filesystem::path& photo, std:
     if (!focalPx) {
         focalPx = io::exifFocalPixels(photo, c.width, c.height, &source);
         if (!focalPx)
-            return fail(photo.filename().string() +
-                        " has no EXIF focal length (or sensor size); give the focal in pixels (--focal), or a camera");
+            return fail(ErrorCode::NoFocal,
+                        photo.filename().string() + " has no EXIF focal length (or sensor size); give the focal in pixels, or a camera",
+                        {-1, "", photo.string()});
         source = "EXIF " + source;
     }
     if (!(*focalPx > 0)) return fail("the focal must be positive");

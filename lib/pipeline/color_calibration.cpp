@@ -24,11 +24,11 @@ Expected<ColorReport> calibrateFromImage(const cv::Mat& photo, const fs::path& c
     calib::ChartOptions options;
     options.saturation = request.saturation;
     auto chart = calib::measureChart(photo, *reference, options, request.corners);
-    if (!chart) return fail(chartPhoto.string() + ": " + chart.error().message);
+    if (!chart) return failWithContext(chart.error(), chartPhoto.string() + ": ");
     job.checkCancelled();
     job.report(0.8, "fitting the colour correction");
     auto fit = calib::fitColorCorrection(*chart, *reference, request.model, request.space, request.curve);
-    if (!fit) return fail(chartPhoto.string() + ": " + fit.error().message);
+    if (!fit) return failWithContext(fit.error(), chartPhoto.string() + ": ");
     if (request.comparisonImage) {
         if (auto st = io::writePng8(*request.comparisonImage, chartComparisonImage(photo, *chart, *fit)); !st)
             return std::unexpected(st.error());

@@ -1,5 +1,5 @@
 #pragma once
-// Colour calibration from a ColorChecker Classic photo (README "Colour calibration"): find the
+// Colour calibration from a ColorChecker Classic photo (docs/method.md "Colour calibration"): find the
 // chart, measure its patches, fit the correction, report CIEDE2000 before and after, and draw a
 // before/after image with the patches marked. Session::calibrateColor stores the result in a view.
 #include <Eigen/Core>

@@ -15,13 +15,13 @@ Expected<ComputeDevice> selectDevice(DeviceKind kind) {
     if (kind == DeviceKind::Cpu) return d;
     auto context = gpu::createHeadlessContext();
     if (!context) {
-        if (kind == DeviceKind::Gpu) return fail("--device gpu: " + context.error().message + "; use --device cpu or auto");
+        if (kind == DeviceKind::Gpu) return fail(ErrorCode::GpuUnavailable, context.error().message);
         d.notice = context.error().message + "; computing on the CPU";
         return d;
     }
     if (kind == DeviceKind::Auto && (*context)->info().software) {
         d.notice = "only a software GL renderer (" + (*context)->info().renderer +
-                   ") is available, slower than the CPU path; computing on the CPU (--device gpu forces it)";
+                   ") is available, slower than the CPU path; computing on the CPU (the GPU can be asked for)";
         return d;
     }
     d.description = "GPU: " + (*context)->info().describe();

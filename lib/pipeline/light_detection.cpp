@@ -13,7 +13,7 @@ LightDetection detectLight(const cv::Mat& photo, const std::vector<model::Sphere
                            const model::Camera& camera, const LightDetectionOptions& options) {
     LightDetection d;
     if (spheres.empty()) {
-        d.message = "the view has no sphere outline (find it with `relume sphere`)";
+        d.message = "the view has no sphere outline (find it, or give it)";
         return d;
     }
     const std::optional<model::Camera> intrinsics = options.orthographic ? std::nullopt : std::optional(camera);

@@ -1,5 +1,5 @@
 #pragma once
-// Writing the fitted model out of a session (README "PLY output", "glTF output").
+// Writing the fitted model out of a session (docs/project-format.md "PLY output", "glTF output").
 #include <filesystem>
 
 #include "base/error.h"

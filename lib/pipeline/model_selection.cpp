@@ -153,25 +153,23 @@ Expected<model::ModelSelection> scoreModels(Session& s, const ModelSelectionOpti
     std::size_t fitPhotos = 0;
     for (const auto& p : s.project().photos) fitPhotos += p.role == model::PhotoRole::Fit && model::hasUsableLight(p);
     if (fitPhotos < static_cast<std::size_t>(2 * o.folds))
-        return fail("--model auto needs at least " + std::to_string(2 * o.folds) + " fit photos with lights (" +
-                    std::to_string(fitPhotos) + " now; fewer --folds need fewer); choose a model by name until then");
+        return fail("choosing the model needs at least " + std::to_string(2 * o.folds) + " fit photos with lights (" +
+                    std::to_string(fitPhotos) + " now; fewer folds need fewer); choose a model by name until then");
     // Every candidate is scored on every sample the cameras see, shadowed or not (what the
     // shadow-fitting models keep): the project's model is switched to one of those while scoring.
     const model::Settings before = s.project().settings;
     if (!model::modelInfo(before.model).fitsShadows)
-        if (auto st = s.setModel(model::ReflectanceModel::Hsh2, before.domain, before.selection); !st)
-            return std::unexpected(st.error());
+        s.scoreWithModel(model::ReflectanceModel::Hsh2);
     // The project's model as before on every way out, errors and cancellation included.
     struct RestoreModel {
         Session& session;
-        const model::Settings& settings;
-        ~RestoreModel() { (void)session.setModel(settings.model, settings.domain, settings.selection); }
-    } restoreModel{s, before};
+        ~RestoreModel() { session.restoreModel(); }
+    } restoreModel{s};
     auto summary = s.updateSamples(job);
     if (!summary) return std::unexpected(summary.error());
     const std::size_t photos = s.store().photos().size();
     if (photos < static_cast<std::size_t>(2 * o.folds))
-        return fail("--model auto needs at least " + std::to_string(2 * o.folds) + " fit photos with samples (" +
+        return fail("choosing the model needs at least " + std::to_string(2 * o.folds) + " fit photos with samples (" +
                     std::to_string(photos) + " now); choose a model by name until then");
     auto candidates = o.candidates;
     if (candidates.empty())

@@ -1,5 +1,5 @@
 #pragma once
-// `fit --model auto` (README "Reflectance models"): every candidate model and fit domain is
+// `fit --model auto` (docs/method.md "Reflectance models"): every candidate model and fit domain is
 // scored by k-fold cross-validation over the fit photos (photo i of the sample store is in fold
 // i mod k), never touching control photos. For each fold the candidate is fitted on the other
 // folds' samples and predicts the held-out ones; the score is the mean over the photos of each

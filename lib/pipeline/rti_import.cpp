@@ -39,7 +39,7 @@ Expected<RtiImportResult> importRti(const fs::path& projectFolder, const fs::pat
     std::error_code ec;
     if (!fs::is_directory(rtiFolder, ec)) return fail(rtiFolder.string() + ": no such folder");
     if (options.mesh.has_value() != options.camera.has_value())
-        return fail("give both --mesh and --camera, or neither (to build a relief from the photos)");
+        return fail(ErrorCode::InvalidArgument, "give both the mesh and the camera, or neither (to build a relief from the photos)");
     if (fs::exists(projectFolder, ec) && !(fs::is_directory(projectFolder, ec) && fs::is_empty(projectFolder, ec)))
         return fail(projectFolder.string() + " already exists; choose a new project name or remove it");
     auto lpPath = findLp(rtiFolder);
@@ -103,7 +103,7 @@ Expected<RtiImportResult> importRti(const fs::path& projectFolder, const fs::pat
         const Job psJob([&](double f, const std::string&) { job.report(0.3 + 0.5 * f, "photometric stereo"); },
                         nullptr, job.threads());
         auto normals = relief::estimateNormals(images, lights, {}, psJob);
-        if (!normals) return fail("photometric stereo failed: " + normals.error().message);
+        if (!normals) return failWithContext(normals.error(), "photometric stereo failed: ");
         job.report(0.85, "integrating normals");
         const cv::Mat heights = relief::integrateNormals(normals->normals, normals->valid);
         const relief::Relief r = relief::buildReliefMesh(heights, normals->normals, std::max(1, options.step));

@@ -51,7 +51,8 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
                                   const model::Settings& settings, const OpenOptions& options) {
     std::error_code ec;
     if (fs::exists(folder, ec) && !(fs::is_directory(folder, ec) && fs::is_empty(folder, ec)))
-        return fail(folder.string() + " already exists; choose a new project name or remove it");
+        return fail(ErrorCode::AlreadyExists, folder.string() + " already exists; choose a new project name or remove it",
+                    {-1, "", folder.string()});
     auto loaded = io::loadMesh(meshFile);
     if (!loaded) return std::unexpected(loaded.error());
     const bool created = !fs::exists(folder, ec);
@@ -77,7 +78,7 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
     s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
     s.updateBasisFrame();
     Status st = io::copyFileAtomic(meshFile, folder / s.m_project.meshFile);
-    if (st) st = s.save();
+    if (st) st = io::saveProject(folder, s.m_project);
     if (!st) {  // as it was: no folder, or the empty one it was given
         if (created) {
             fs::remove_all(folder, ec);
@@ -87,6 +88,8 @@ Expected<Session> Session::create(const fs::path& folder, const fs::path& meshFi
         }
         return std::unexpected(st.error());
     }
+    if (options.events) s.subscribe(options.events);
+    s.m_snapshots->publishProject(s.m_project);
     return s;
 }
 
@@ -99,23 +102,34 @@ Expected<Session> Session::open(const fs::path& folder, const OpenOptions& optio
         auto taken = io::ProjectLock::acquire(folder, options.command, options.waitSeconds);
         if (!taken) return std::unexpected(taken.error());
         lock.emplace(std::move(*taken));
-        if (const auto& gone = lock->tookOverFrom())
-            log::warning(folder.string() + ": \"" + gone->command + "\" (pid " + std::to_string(gone->pid) +
-                         ") ended without finishing; its lock was taken over (what it had not saved is not in the project)");
+    }
+    std::vector<io::JournalEntry> journal;
+    if (options.write) {  // a writer appends to it: one from a newer Relume is refused
+        auto read = io::readJournal(folder);
+        if (!read) return std::unexpected(read.error());
+        journal = std::move(*read);
     }
     auto project = io::loadProject(folder);  // read with the lock held: the latest manifest
     if (!project) return std::unexpected(project.error());
     auto loaded = io::loadMesh(folder / project->meshFile);
-    if (!loaded) return fail("the project's mesh cannot be read: " + loaded.error().message);
+    if (!loaded) return failWithContext(loaded.error(), "the project's mesh cannot be read: ");
     Session s;
     s.m_folder = folder;
     s.m_lock = std::move(lock);
+    s.m_journal = std::move(journal);
     s.m_project = std::move(*project);
     s.m_mesh = std::move(loaded->mesh);
     s.m_meshReport = loaded->report;
     s.m_meshFingerprint = meshFingerprint(s.m_mesh);
     s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
     s.updateBasisFrame();
+    if (options.events) s.subscribe(options.events);
+    if (s.m_lock)
+        if (const auto& gone = s.m_lock->tookOverFrom())
+            s.notify(Severity::Warning, folder.string() + ": \"" + gone->command + "\" (pid " + std::to_string(gone->pid) +
+                                            ") ended without finishing; its lock was taken over (what it had not saved is not in the project)",
+                     {-1, "", folder.string()});
+    s.m_snapshots->publishProject(s.m_project);
     return s;
 }
 
@@ -130,19 +144,13 @@ void Session::updateBasisFrame() {
     m_mesh.frameNormals = std::move(frame);
 }
 
-Status Session::save() {
-    if (!writable())
-        return fail(m_folder.string() + " was opened for reading; open it for writing to change it");
-    return io::saveProject(m_folder, m_project);
-}
-
 Status Session::checkOutput(const fs::path& output, const std::string& option, const fs::path& allowed) const {
     return io::checkOutputPath(m_folder, output, option, allowed);
 }
 
 Expected<int> Session::resolveView(const std::string& v) const {
     const auto& views = m_project.views;
-    if (views.empty()) return fail("the project has no view yet; add one with `relume add-view`");
+    if (views.empty()) return fail(ErrorCode::NotFound, "the project has no view yet; add one first");
     for (std::size_t i = 0; i < views.size(); ++i)
         if (views[i].name == v) return static_cast<int>(i);
     if (isNumber(v)) {
@@ -160,13 +168,14 @@ Expected<int> Session::addView(const model::Camera& camera, std::string name) {
     if (auto problem = model::viewNameProblem(name)) return fail(*problem + ": \"" + name + "\"");
     for (const auto& v : m_project.views)
         if (v.name == name) return fail("a view named \"" + name + "\" already exists");
-    m_project.views.push_back({name, camera});
-    if (auto st = save(); !st) {
-        m_project.views.pop_back();
-        return std::unexpected(st.error());
-    }
+    model::Project after = m_project;
+    after.views.push_back({name, camera});
+    const int index = static_cast<int>(after.views.size() - 1);
+    Change change{"view add", "added view \"" + name + "\"", {{"view", name}}};
+    change.events.push_back(ViewAdded{index, name});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return std::unexpected(st.error());
     updateBasisFrame();
-    return static_cast<int>(m_project.views.size() - 1);
+    return index;
 }
 
 Status Session::setCamera(int view, const model::Camera& camera, std::string source) {
@@ -179,21 +188,19 @@ Status Session::setCamera(int view, const model::Camera& camera, std::string sou
                     std::to_string(v.camera.height) + " photos; give the camera of these photos");
     if (!(camera.fx > 0 && camera.fy > 0) || !camera.R.allFinite() || !camera.t.allFinite())
         return fail("the camera is not valid (focal must be positive, pose finite)");
-    const model::View before = v;
-    const std::vector<model::Photo> photosBefore = m_project.photos;
-    v.camera = camera;
-    v.cameraSource = std::move(source);
+    model::Project after = m_project;
+    model::View& w = after.views[view];
+    w.camera = camera;
+    w.cameraSource = source;
     // The photos' lights stay in the view's frame, so their world directions turn with the pose.
     // A sphere light also depends on the intrinsics (the ray through its highlight): computed
     // again from the highlights found, with the new ones.
-    for (auto& p : m_project.photos)
+    for (auto& p : after.photos)
         if (p.view == view && p.lightSource == model::LightSource::Sphere)
-            if (auto lp = lightFromHighlights(p.highlights, v.spheres, v.camera)) p.lightLp = *lp;
-    if (auto st = save(); !st) {
-        v = before;
-        m_project.photos = photosBefore;
-        return st;
-    }
+            if (auto lp = lightFromHighlights(p.highlights, w.spheres, w.camera)) p.lightLp = *lp;
+    Change change{"view camera", "view \"" + v.name + "\": camera " + source, {{"view", v.name}, {"source", source}}};
+    change.events.push_back(ViewChanged{view, "camera"});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return st;
     dropSamplesOfView(view);
     updateBasisFrame();
     return {};
@@ -207,11 +214,12 @@ void Session::dropSamplesOfView(int view) {
 
 Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::path>& files,
                                              const LightSource& lights, model::PhotoRole role,
-                                             const Job& job) {
+                                             const Job& outer) {
+    const Job job = withProgressEvents(outer);
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size())
         return fail("no view " + std::to_string(view));
     if (files.empty()) return fail("no photo given");
-    if (lights.fixed && lights.lpFile) return fail("give either --light or --lp, not both");
+    if (lights.fixed && lights.lpFile) return fail(ErrorCode::InvalidArgument, "give either one light for every photo or an .lp file, not both");
     const model::Camera& camera = m_project.views[view].camera;
     AddPhotosResult result;
     std::optional<io::LpFile> lp;
@@ -224,7 +232,7 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
     std::optional<Eigen::Vector3d> fixedLp;
     if (lights.fixed) {
         auto d = model::normalizedDirection(*lights.fixed);
-        if (!d) return fail("--light: " + d.error().message);
+        if (!d) return fail(ErrorCode::InvalidArgument, "the light given: " + d.error().message);
         fixedLp = *d;
     }
     const bool fromSphere = !lights.fixed && !lights.lpFile;
@@ -274,7 +282,7 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
                 }
                 if (!found && i == 0)
                     result.notes.push_back("no light given and " + found.error().message +
-                                           ": the photos wait for a light (relume sphere / lights, or --light/--lp)");
+                                           ": the photos wait for a light (from a sphere outline given by hand, a light per photo, or an .lp file)");
             }
             if (!spheres.empty()) applyDetection(p, detectLight(image->rgb, spheres, camera));
         }
@@ -282,35 +290,46 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
         job.report(0.8 * (i + 1) / files.size(), "checking photos");
     }
 
+    if (!writable())  // before copying anything
+        return fail(ErrorCode::ReadOnly, m_folder.string() + " was opened for reading; open it for writing to change it");
     std::error_code ec;
     const fs::path photoFolder = m_folder / "photos";
-    std::vector<fs::path> copied;
-    if (!fs::exists(photoFolder, ec)) {
+    const bool madeFolder = !fs::exists(photoFolder, ec);
+    if (madeFolder) {
         fs::create_directories(photoFolder, ec);
-        if (ec) return fail(photoFolder.string() + ": cannot create the folder (" + ec.message() + ")");
-        copied.push_back(photoFolder);  // removed again on failure, after the files in it
+        if (ec) return fail(ErrorCode::WriteFailed, photoFolder.string() + ": cannot create the folder (" + ec.message() + ")");
     }
-    auto undo = [&] {
-        for (auto it = copied.rbegin(); it != copied.rend(); ++it) fs::remove(*it, ec);
+    Change change;
+    const auto undoCopies = [&] {
+        for (const auto& f : change.added) fs::remove(m_folder / f, ec);
+        if (madeFolder) fs::remove(photoFolder, ec);  // only when empty again
     };
     for (std::size_t i = 0; i < added.size(); ++i) {
-        const fs::path target = m_folder / added[i].file;
-        if (auto st = io::copyFileAtomic(files[i], target); !st) {
-            undo();
+        if (auto st = io::copyFileAtomic(files[i], m_folder / added[i].file); !st) {
+            undoCopies();
             return std::unexpected(st.error());
         }
-        copied.push_back(target);
+        change.added.push_back(added[i].file);
     }
-    const model::Project before = m_project;
-    m_project.views[view].spheres = spheres;
+    model::Project after = m_project;
+    after.views[view].spheres = spheres;
+    std::vector<std::string> originals;
     for (auto& p : added) {
-        m_project.photos.push_back(p);
+        after.photos.push_back(p);
         result.ids.push_back(p.id);
+        originals.push_back(p.originalName);
+        if (p.lightLp || p.lightStatus != model::LightStatus::Ok)
+            change.events.push_back(LightChanged{p.id, p.lightSource, p.lightStatus, p.lightLp, p.lightConfidence});
     }
-    m_project.nextPhotoId = nextId;
-    if (auto st = save(); !st) {
-        m_project = before;
-        undo();
+    after.nextPhotoId = nextId;
+    change.events.insert(change.events.begin(), PhotosAdded{view, result.ids});
+    change.command = "photo add";
+    change.summary = "added " + std::to_string(added.size()) + " " + model::roleName(role) + " photo(s) to view \"" +
+                     m_project.views[view].name + "\"";
+    change.args = {{"view", m_project.views[view].name}, {"photos", result.ids}, {"files", originals},
+                   {"role", model::roleName(role)}};
+    if (auto st = commit(std::move(after), change); !st) {
+        if (madeFolder) fs::remove(photoFolder, ec);
         return std::unexpected(st.error());
     }
     job.report(1.0, "photos added");
@@ -326,18 +345,38 @@ Status Session::setModel(model::ReflectanceModel m, std::optional<model::FitDoma
     const model::Settings before = m_project.settings;
     // Shadow-fitting models keep other samples (samples/projection.h): the photos are re-projected.
     const bool resample = model::modelInfo(m).fitsShadows != model::modelInfo(before.model).fitsShadows;
-    m_project.settings.model = m;
-    m_project.settings.domain = d;
-    m_project.settings.selection = std::move(selection);
-    if (auto st = save(); !st) {
-        m_project.settings = before;
-        return st;
-    }
+    model::Project after = m_project;
+    after.settings.model = m;
+    after.settings.domain = d;
+    after.settings.selection = std::move(selection);
+    const std::string modelText(model::modelName(m)), domainText(model::domainName(d));
+    Change change{"model", "model " + modelText + " (" + domainText + ")", {{"model", modelText}, {"domain", domainText}}};
+    change.events.push_back(SettingsChanged{});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return st;
     if (resample) {
         m_store = samples::SampleStore(m_mesh.vertexCount());
         m_momentsValid = false;
     }
     return {};
+}
+
+void Session::scoreWithModel(model::ReflectanceModel m) {
+    if (!m_modelOfRecord) m_modelOfRecord = m_project.settings;
+    const bool resample = model::modelInfo(m).fitsShadows != model::modelInfo(m_project.settings.model).fitsShadows;
+    m_project.settings.model = m;
+    if (resample) {
+        m_store = samples::SampleStore(m_mesh.vertexCount());
+        m_momentsValid = false;
+    }
+}
+
+void Session::restoreModel() {
+    if (!m_modelOfRecord) return;
+    const model::Settings record = std::move(*m_modelOfRecord);
+    m_modelOfRecord.reset();
+    scoreWithModel(record.model);
+    m_modelOfRecord.reset();
+    m_project.settings = record;
 }
 
 samples::ProjectionOptions Session::projectionOptions(int view) const {
@@ -400,19 +439,15 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
     if (!image) return std::unexpected(image.error());
     const auto& camera = m_project.views[p.view].camera;
     const Eigen::Vector3d light = *model::worldLight(m_project, p);
-    Expected<samples::PhotoSamples> projected = std::unexpected(Error{"not projected"});
-    if (m_gpuProjector) {
-        projected = m_gpuProjector->project(m_mesh, camera, light, image->rgb, p.id, projectionOptions(p.view), job, &counts);
-        if (!projected) log::warning(photoPath(p).string() + ": projected on the CPU (" + projected.error().message + ")");
-        else if (onGpu) *onGpu = true;
-    }
-    if (!projected)
-        projected = samples::projectPhoto(m_mesh, camera, light, image->rgb, p.id, projectionOptions(p.view), job,
-                                          &counts);
-    if (!projected) return fail(photoPath(p).string() + ": " + projected.error().message);
+    const auto notice = [&](const std::string& text) {
+        notify(Severity::Warning, photoPath(p).string() + ": " + text, {p.id, "", photoPath(p).string()});
+    };
+    auto projected = m_engine.project(m_mesh, camera, light, image->rgb, p.id, projectionOptions(p.view), job, &counts,
+                                      onGpu, notice);
+    if (!projected) return failWithContext(projected.error(), photoPath(p).string() + ": ");
     m_sampleCounts[p.id] = counts;
     if (auto st = samples::writeSampleCache(cachePath(p), *projected, key, counts); !st)
-        log::warning("the sample cache could not be written (" + st.error().message +
+        notify(Severity::Warning, "the sample cache could not be written (" + st.error().message +
                      "); results are correct but will be recomputed next time");
     return projected;
 }
@@ -420,8 +455,10 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
 Status Session::requireAligned(int view) const {
     if (viewAligned(view)) return {};
     const std::string& name = m_project.views.at(view).name;
-    return fail("view \"" + name + "\" is not aligned yet: its camera's pose is a placeholder made from a photo; place it "
-                "with `relume align " + m_folder.string() + " --view " + name + " --points PAIRS.json` (or import its camera)");
+    return fail(ErrorCode::NotAligned,
+                "view \"" + name + "\" is not aligned yet: its camera's pose is a placeholder made from a photo; place it "
+                "with picked point pairs (or import its camera)",
+                {-1, name, m_folder.string()});
 }
 
 std::string Session::unalignedNote(int view, std::size_t count, std::string_view role) const {
@@ -453,10 +490,17 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         summary.photosUnaligned += unaligned[v];
         summary.notes.push_back(unalignedNote(static_cast<int>(v), unaligned[v], "fit"));
     }
-    bool statusChanged = false;
+    // What the projection learns of the photos (projected, or failed and why) is committed at the
+    // end, as derived state: a cancelled update leaves the project as it was.
+    model::Project learnt = m_project;
+    Change change{"photo status", "", {}};
+    change.derived = true;
+    const auto statusChanged = [&](const model::Photo& p) {
+        change.events.push_back(PhotoStatusChanged{p.id, p.status, p.message});
+    };
     for (std::size_t k = 0; k < todo.size(); ++k) {
         job.checkCancelled();
-        model::Photo& p = m_project.photos[todo[k]];
+        model::Photo& p = learnt.photos[todo[k]];
         const std::string stage = "projecting photo " + std::to_string(k + 1) + "/" + std::to_string(todo.size());
         const Job sub([&](double f, const std::string&) { job.report((k + f) / todo.size(), stage); },
                       nullptr, job.threads());
@@ -470,9 +514,9 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         if (!s) {
             p.status = model::PhotoStatus::Failed;
             p.message = s.error().message;
-            statusChanged = true;
+            statusChanged(p);
             ++summary.photosFailed;
-            log::warning("photo " + std::to_string(p.id) + " skipped: " + p.message);
+            notify(Severity::Warning, "photo " + std::to_string(p.id) + " skipped: " + p.message, {p.id, "", photoPath(p).string()});
             continue;
         }
         ++(fromCache ? summary.photosFromCache : summary.photosProjected);
@@ -480,13 +524,23 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
         if (p.status != model::PhotoStatus::Projected) {
             p.status = model::PhotoStatus::Projected;
             p.message.clear();
-            statusChanged = true;
+            statusChanged(p);
         }
         m_store.add(std::move(*s));
         m_momentsValid = false;
     }
-    if (statusChanged && writable())  // a reader keeps what it learnt to itself
-        if (auto st = save(); !st) log::warning("the photo status could not be saved: " + st.error().message);
+    if (!change.events.empty()) {
+        change.summary = std::to_string(change.events.size()) + " photo state(s) learnt by the projection";
+        if (!writable()) {  // a reader keeps what it learnt to itself
+            m_project = std::move(learnt);
+            m_snapshots->publishProject(m_project);
+            for (const auto& e : change.events) publish(e);
+        } else if (auto st = commit(learnt, std::move(change)); !st) {
+            notify(Severity::Warning, "the photo states could not be saved: " + st.error().message);
+            m_project = std::move(learnt);
+        }
+    }
+    publish(SamplesUpdated{m_store.photos().size(), m_store.keptCount()});
     summary.photosUsed = m_store.photos().size();
     for (const auto& p : m_project.photos)
         if (m_store.find(p.id)) summary.sampleCounts.push_back({p.id, m_sampleCounts[p.id]});
@@ -496,14 +550,19 @@ Expected<FitSummary> Session::updateSamples(const Job& job) {
     return summary;
 }
 
-Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
+Expected<fit::FitResult> Session::fit(const Job& outer, FitSummary* summary,
                                       const fit::FitOptions& options) {
+    const Job job = withProgressEvents(outer);
+    const auto started = std::chrono::steady_clock::now();
     auto s = updateSamples(job);
     if (!s) return std::unexpected(s.error());
     if (s->photosUsed == 0 && s->photosUnaligned > 0) {  // a model of nothing would look like a result
         std::string all;
         for (const auto& n : s->notes) all += (all.empty() ? "" : "; ") + n;
-        return fail("no fit photo can be used: " + all);
+        ErrorSubject first;
+        for (std::size_t v = 0; v < m_project.views.size() && first.view.empty(); ++v)
+            if (!viewAligned(static_cast<int>(v))) first = requireAligned(static_cast<int>(v)).error().subject;
+        return fail(ErrorCode::NotAligned, "no fit photo can be used: " + all, first);
     }
     if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     withdrawBorrowed(job.threads());
@@ -524,16 +583,19 @@ Expected<fit::FitResult> Session::fit(const Job& job, FitSummary* summary,
     }
     fit::FitResult r = std::move(*fitted);
     s->propagation = m_propagationReport;
-    s->device = (usesMoments() ? m_gpuFitter.has_value() : m_gpuBasisFitter.has_value()) ? "gpu" : "cpu";
+    s->device = m_engine.deviceName();
     s->fitted = r.count(fit::VertexState::Fitted);
     s->underDetermined = r.count(fit::VertexState::UnderDetermined);
     s->unobserved = r.count(fit::VertexState::Unobserved);
     if (summary) *summary = *s;
+    publishModel(r, started);
     job.report(1.0, "fitting");
     return r;
 }
 
-Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
+Expected<fit::FitResult> Session::ingest(int photoId, const Job& outer) {
+    const Job job = withProgressEvents(outer);
+    const auto started = std::chrono::steady_clock::now();
     const model::Photo* p = m_project.findPhoto(photoId);
     if (!p) return fail("no photo " + std::to_string(photoId));
     if (!p->lightLp) return fail("photo " + std::to_string(photoId) + " has no light yet");
@@ -552,51 +614,48 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& job) {
         if (auto st = refreshMoments(job, true); !st) return std::unexpected(st.error());
     m_propagationReport = {};
     if (m_project.settings.propagation.enabled) lendSamples(job);
-    return fitMoments({}, job);
+    auto fitted = fitMoments({}, job);
+    if (fitted) publishModel(*fitted, started);
+    return fitted;
+}
+
+void Session::publishModel(const fit::FitResult& r, std::chrono::steady_clock::time_point started) {
+    std::shared_ptr<const GpuModel> onGpu;
+    if (m_graveyard) m_graveyard->collect();  // what earlier snapshots' holders let go of
+    if (m_engine.gpu() && usesMoments() && m_engine.gpuOptions().resident) {
+        if (auto copy = copyResidentFit(m_engine.residentFit(), r.vertexCount()))
+            onGpu = GpuGraveyard::share(m_graveyard, std::move(*copy));
+        else
+            notify(Severity::Warning, "the model is not shared on the GPU (" + copy.error().message +
+                                          "); a viewer draws it from the CPU's coefficients");
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const std::uint64_t version = m_snapshots->publishModel(r, seconds, std::move(onGpu));
+    publish(ModelRefitted{version, seconds, r.count(fit::VertexState::Fitted), r.count(fit::VertexState::UnderDetermined),
+                          r.count(fit::VertexState::Unobserved)});
 }
 
 void Session::replacePhotoSums(const samples::PhotoSamples* old, const samples::PhotoSamples& fresh, const Job& job) {
-    const int threads = job.threads();
-    const bool moments = usesMoments();
-    if (moments ? !m_gpuMoments : !m_gpuEquations) {
-        if (moments) {
-            if (old) m_moments.subtract(m_mesh, *old, threads);
-            m_moments.add(m_mesh, fresh, threads);
-        } else {
-            if (old) m_equations.subtract(m_mesh, *old, threads);
-            m_equations.add(m_mesh, fresh, threads);
-        }
-        return;
-    }
-    samples::GpuMomentsOptions o;
-    o.memoryBudget = m_gpuOptions.memoryBudget;
-    const auto addOnGpu = [&](const samples::PhotoSamples& photo, double sign) {
-        return moments ? m_gpuMoments->add(m_mesh, photo, sign, m_moments, o, job)
-                       : m_gpuEquations->add(m_mesh, photo, sign, m_equations, o, job);
-    };
+    const auto notice = [&](const std::string& text) { notify(Severity::Warning, text, {fresh.photoId()}); };
     // Invalid while the chunks go through: a failure or a cancellation half way leaves sums that
     // only a rebuild can mend.
     m_momentsValid = false;
-    Status st;
-    if (old) st = addOnGpu(*old, -1.0);
-    if (st) st = addOnGpu(fresh, +1.0);
-    if (!st) {
-        log::warning("the GPU could not add photo " + std::to_string(fresh.photoId()) + "'s samples (" +
-                     st.error().message + "); the sums are rebuilt on the CPU");
-        return;
+    bool ok = true;
+    if (usesMoments()) {
+        if (old) ok = m_engine.add(m_mesh, *old, -1.0, m_moments, job, notice);
+        if (ok) ok = m_engine.add(m_mesh, fresh, +1.0, m_moments, job, notice);
+    } else {
+        if (old) ok = m_engine.add(m_mesh, *old, -1.0, m_equations, job, notice);
+        if (ok) ok = m_engine.add(m_mesh, fresh, +1.0, m_equations, job, notice);
     }
-    m_momentsValid = true;
+    m_momentsValid = ok;
 }
 
 render::RenderResult Session::renderRelit(const fit::FitResult& fit, const model::Camera& camera,
                                          const Eigen::Vector3d& light, const render::RenderOptions& options,
                                          const Job& job) const {
-    if (m_gpuRenderer) {
-        auto r = m_gpuRenderer->render(m_mesh, fit, camera, light, options, job);
-        if (r) return std::move(*r);
-        log::warning("rendered on the CPU (" + r.error().message + ")");
-    }
-    return render::renderRelit(m_mesh, fit, camera, light, options, job);
+    return m_engine.render(m_mesh, fit, camera, light, options, job,
+                           [&](const std::string& text) { notify(Severity::Warning, text); });
 }
 
 Status Session::setPropagation(const model::PropagationSettings& settings) {
@@ -605,13 +664,12 @@ Status Session::setPropagation(const model::PropagationSettings& settings) {
     if (!(settings.maxNormalAngleDeg > 0 && settings.maxNormalAngleDeg < 90))
         return fail("the propagation's normal angle must lie between 0 and 90 degrees");
     if (settings.maxIterations < 0) return fail("the propagation's iteration limit cannot be negative");
-    const model::Settings before = m_project.settings;
-    m_project.settings.propagation = settings;
-    if (auto st = save(); !st) {
-        m_project.settings = before;
-        return st;
-    }
-    return {};
+    model::Project after = m_project;
+    after.settings.propagation = settings;
+    Change change{"propagation", std::string("propagation ") + (settings.enabled ? "on" : "off"),
+                  {{"enabled", settings.enabled}}};
+    change.events.push_back(SettingsChanged{});
+    return commit(std::move(after), std::move(change));
 }
 
 const std::vector<bool>& Session::seenBy(int view, int threads) {
@@ -655,31 +713,10 @@ void Session::lendSamples(const Job& job) {
 }
 
 Status Session::useGpu(gpu::Context& context, const fit::GpuFitOptions& options) {
-    auto fitter = fit::GpuFitter::create(context);
-    if (!fitter) return std::unexpected(fitter.error());
-    auto moments = samples::GpuMoments::create(context);
-    if (!moments) return std::unexpected(moments.error());
-    auto projector = samples::GpuProjector::create(context);
-    if (!projector) return std::unexpected(projector.error());
-    auto renderer = render::GpuRelightRenderer::create(context);
-    if (!renderer) return std::unexpected(renderer.error());
-    auto scorer = suggest::GpuScorer::create(context);
-    if (!scorer) return std::unexpected(scorer.error());
-    auto idRaster = raster::IdRaster::onGpu(context);
-    if (!idRaster) return std::unexpected(idRaster.error());
-    auto basisFitter = fit::GpuBasisFitter::create(context);
-    if (!basisFitter) return std::unexpected(basisFitter.error());
-    auto equations = samples::GpuNormalEquations::create(context);
-    if (!equations) return std::unexpected(equations.error());
-    m_gpuRenderer.emplace(std::move(*renderer));
-    m_gpuScorer.emplace(std::move(*scorer));
-    m_idRaster = std::move(*idRaster);
-    m_gpuBasisFitter.emplace(std::move(*basisFitter));
-    m_gpuEquations.emplace(std::move(*equations));
-    m_gpuFitter.emplace(std::move(*fitter));
-    m_gpuMoments.emplace(std::move(*moments));
-    m_gpuProjector.emplace(std::move(*projector));
-    m_gpuOptions = options;
+    auto engine = ComputeEngine::onGpu(context, options);
+    if (!engine) return std::unexpected(engine.error());
+    m_engine = std::move(*engine);
+    m_graveyard = std::make_shared<GpuGraveyard>();
     return {};
 }
 
@@ -695,14 +732,8 @@ Status Session::refreshMoments(const Job& job, bool onCpu) {
         if (m_momentsValid && m_equations.model() == settings.model && m_equations.domain() == settings.domain &&
             m_equations.vertexCount() == m_mesh.vertexCount() && !m_equations.basisOutgrown(m_store))
             return {};
-        if (m_gpuEquations && !onCpu) {
-            samples::GpuMomentsOptions o;
-            o.memoryBudget = m_gpuOptions.memoryBudget;
-            if (auto st = m_gpuEquations->build(settings.model, settings.domain, m_mesh, m_store, m_equations, o, job); !st)
-                return st;
-        } else {
-            m_equations.rebuild(settings.model, settings.domain, m_mesh, m_store, job.threads());
-        }
+        if (auto st = m_engine.build(settings.model, settings.domain, m_mesh, m_store, m_equations, job, onCpu); !st)
+            return st;
         m_moments = samples::Moments();  // only one set of accumulators is held
         m_momentsValid = true;
         m_borrowedIn = false;
@@ -711,13 +742,7 @@ Status Session::refreshMoments(const Job& job, bool onCpu) {
     if (m_momentsValid && m_moments.model() == settings.model && m_moments.vertexCount() == m_mesh.vertexCount())
         return {};
     m_equations = samples::NormalEquations();
-    if (m_gpuMoments && !onCpu) {
-        samples::GpuMomentsOptions o;
-        o.memoryBudget = m_gpuOptions.memoryBudget;
-        if (auto st = m_gpuMoments->build(m_project.settings.model, m_mesh, m_store, m_moments, o, job); !st) return st;
-    } else {
-        m_moments.rebuild(m_project.settings.model, m_mesh, m_store, job.threads());
-    }
+    if (auto st = m_engine.build(settings.model, m_mesh, m_store, m_moments, job, onCpu); !st) return st;
     m_momentsValid = true;
     m_borrowedIn = false;
     return {};
@@ -725,15 +750,8 @@ Status Session::refreshMoments(const Job& job, bool onCpu) {
 
 Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, const Job& job) {
     fit::FitResult r;
-    if (!usesMoments()) {
-        if (!m_gpuBasisFitter) fit::fitVertices(m_equations, options, job, r);
-        else if (auto st = m_gpuBasisFitter->fit(m_equations, options, r, m_gpuOptions, job); !st)
-            return std::unexpected(st.error());
-    } else if (!m_gpuFitter) {
-        fit::fitVertices(m_moments, options, job, r);
-    } else if (auto st = m_gpuFitter->fit(m_moments, options, r, m_gpuOptions, job); !st) {
+    if (auto st = usesMoments() ? m_engine.fit(m_moments, options, r, job) : m_engine.fit(m_equations, options, r, job); !st)
         return std::unexpected(st.error());
-    }
     if (m_borrowedIn) {
         r.borrowed.assign(r.vertexCount(), 0);
         for (const auto& photo : m_propagation.borrowed)
@@ -788,8 +806,9 @@ ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& j
     judgeCoverage(c);
     if (image) {
         if (auto st = io::writePng8(*image, render::renderCoverageImage(m_mesh, camera, gaps, fit, 1600, job.threads())); !st)
-            log::warning("the coverage image could not be written: " + st.error().message);
+            notify(Severity::Warning, "the coverage image could not be written: " + st.error().message);
     }
+    publish(CoverageChanged{view, c.visible, c.fitted, c.p90GapDeg, c.enough});
     return c;
 }
 

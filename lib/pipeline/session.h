@@ -1,15 +1,31 @@
 #pragma once
 // The acquisition session: the one API that the CLI and the studio both drive. It owns the
 // project of record, its mesh, the sample store and the moments, and keeps the project folder
-// consistent: every change is validated first, files are copied before the manifest that names
-// them is saved atomically, and a failure removes what it copied, so the folder is always either
-// the old or the new state.
+// consistent.
 //
 // Incremental use (the studio, one photo at a time):  addPhotos → ingest(photo) → fit result.
 // Batch use (the CLI):                                 addPhotos ... → fit(job).
 // Long calls take a Job for progress and cancellation; a cancelled call leaves the project as
 // it was (it throws relume::Cancelled, caught at the top of the run).
+//
+// Threads. One thread owns a Session (the worker: the CLI's main thread, the studio's pipeline
+// thread) and is the only one to call its methods, project() and mesh() included: their
+// references point into live state that the next call changes. Any other thread reads the
+// Snapshots board (snapshots(): take the shared pointer on the worker once, then read it from
+// anywhere): an immutable copy of the project after every committed change and of the model
+// (coefficients, states, version) after every fit, never a reference into the Session. Events
+// (subscribe) are delivered on the worker, in order, synchronously; a GUI posts them onward
+// (EventQueue, a queued signal). The Session moves between threads only while no call runs.
+//
+// Changes. Every change to the project goes through one commit (commit() below): the new
+// manifest is saved atomically, the files it brings in or takes out are in place, the change is
+// appended to the journal (io/journal.h) and its events are published; when any step fails,
+// everything is rolled back and project.json is byte for byte as it was. Each user command is
+// one journal entry that undo() takes back exactly (project.json and the photo files) and
+// redo() reapplies; removed files wait in the project's trash until purgeTrash().
 #include <Eigen/Core>
+#include <chrono>
+#include <functional>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -22,17 +38,15 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "fit/fitter.h"
-#include "fit/gpu_basis_fitter.h"
-#include "fit/gpu_fitter.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
+#include "io/journal.h"
 #include "io/project_lock.h"
 #include "model/project.h"
 #include "pipeline/color_calibration.h"
-#include "samples/gpu_moments.h"
-#include "samples/gpu_normal_equations.h"
-#include "render/gpu_relight_renderer.h"
-#include "samples/gpu_projection.h"
+#include "pipeline/compute_engine.h"
+#include "pipeline/events.h"
+#include "pipeline/snapshots.h"
 #include "samples/moments.h"
 #include "samples/normal_equations.h"
 #include "samples/projection.h"
@@ -112,7 +126,7 @@ struct ViewCoverage {
     std::string view;
     std::size_t visible = 0, fitted = 0, underDetermined = 0, unobserved = 0;
     double medianGapDeg = 0, p90GapDeg = 0, maxGapDeg = 0;
-    // The view is covered "enough" (README "Coverage") when at least kEnoughFittedShare of its
+    // The view is covered "enough" (docs/method.md "Coverage") when at least kEnoughFittedShare of its
     // visible vertices are fitted and the 90th percentile of their largest gap is at most
     // kEnoughGapDeg; `verdict` says which part is missing otherwise.
     static constexpr double kEnoughFittedShare = 0.95, kEnoughGapDeg = 20.0;
@@ -123,7 +137,7 @@ struct ViewCoverage {
 // Sets enough and verdict from the counts and gaps.
 void judgeCoverage(ViewCoverage& c);
 
-// What the refinement compares the photo with (README "Alignment"):
+// What the refinement compares the photo with (docs/method.md "Alignment"):
 //   geometry: geometric renders of the mesh (refineOptions.kind);
 //   photos:   the mesh textured by a photo of each other view whose pose is known well (not a
 //             placeholder from a photo alone, not only the rough start of point pairs);
@@ -132,7 +146,7 @@ enum class AlignAgainst { Auto, Geometry, Photos };
 const char* alignAgainstName(AlignAgainst a);  // "auto" | "geometry" | "photos"
 std::optional<AlignAgainst> parseAlignAgainst(std::string_view s);
 
-// One alignment of a view's camera to the mesh (README "Alignment"): a start (the view's camera,
+// One alignment of a view's camera to the mesh (docs/method.md "Alignment"): a start (the view's camera,
 // a given camera, or point pairs solved by PnP), then optionally the MI refinement.
 struct AlignRequest {
     std::optional<int> photoId;            // the photo compared with the mesh; default: the view's first
@@ -179,7 +193,7 @@ struct ViewColorRequest {
 struct SuggestRequest {
     std::optional<std::filesystem::path> candidates;  // rank these (lp frame of the view)
     bool excludeUsed = false;                          // leave out candidates within 1° of a photo's light
-    // The lowest elevation a lamp can reach in the view's frame, degrees (README "Next light").
+    // The lowest elevation a lamp can reach in the view's frame, degrees (docs/method.md "Next light").
     // Default: kHandHeldMinElevationDeg without candidates (a hand-held lamp, on the camera's side,
     // above the table), none with them (a dome's lights are where they are).
     std::optional<double> minElevationDeg;
@@ -201,6 +215,7 @@ struct OpenOptions {
     bool write = true;                // false: read only, takes no lock and saves nothing
     std::string command = "relume";  // what the writer does, for a second writer's message
     double waitSeconds = 5;           // how long to wait while another process writes the project
+    EventHandler events;              // subscribed from the start: sees the notices of the open itself
 };
 
 class Session {
@@ -210,12 +225,58 @@ public:
                                     const std::filesystem::path& meshFile,
                                     const model::Settings& settings = {}, const OpenOptions& options = {});
     static Expected<Session> open(const std::filesystem::path& folder, const OpenOptions& options = {});
+    // Deletes the GPU models its snapshots' holders have let go of (on the worker's context).
+    ~Session();
+    Session(Session&&) = default;
+    Session& operator=(Session&&) = default;
     // Opened for writing (holds the lock). A read-only session computes (fits, renders, suggests)
     // but every change to the project fails, and photo states it learns are not saved.
     bool writable() const { return m_lock.has_value(); }
 
     const std::filesystem::path& folder() const { return m_folder; }
+    // The live project: the worker's own reference (see "Threads"); other threads read snapshots().
     const model::Project& project() const { return m_project; }
+    // The board other threads read (see "Threads"); shared, so it outlives the Session for them.
+    std::shared_ptr<const Snapshots> snapshots() const { return m_snapshots; }
+    // Events to `handler`, on the worker, in order, until unsubscribe(id). Handlers must not call
+    // back into the Session.
+    int subscribe(EventHandler handler);
+    void unsubscribe(int id);
+
+    // ---- Commands: each is one journal entry that undo() takes back (see "Changes") ----
+    // Removes photos: their files move to the project's trash, their samples leave the model at
+    // the next fit. All or nothing; an unknown id fails naming it.
+    Status removePhotos(const std::vector<int>& ids);
+    // Sets the photos' role (fit, control or skipped).
+    Status setRole(const std::vector<int>& ids, model::PhotoRole role);
+    // Removes a view with its photos (files to the trash) and its colour chart copy; later views
+    // move down one index.
+    Status removeView(int view);
+    // Clears a photo's light: it waits for a light again (found on the spheres, set or imported).
+    Status clearLight(int photoId);
+    // Takes back the newest command in effect; fails (NothingToUndo) when there is none, and
+    // (UndoUnavailable) when the files it needs were purged or project.json was changed outside
+    // the journal. Nothing changes when it fails. Returns the undo's journal entry.
+    Expected<io::JournalEntry> undo();
+    // Reapplies the newest command undone, when no other command came after its undo.
+    Expected<io::JournalEntry> redo();
+    // Runs `body` (calls of this session that change the project) as one change: one journal
+    // entry named `command`, undone as a whole, and all or nothing: when `body` fails (or throws,
+    // a cancellation) every change it made is taken back and project.json is as it was. Events
+    // are published once it is committed. Nested calls join the outer one.
+    Status inOneEntry(const std::string& command, const std::string& summary, const nlohmann::json& args,
+                      const std::function<Status()>& body);
+
+    // The command entry undo() would take back, the one redo() would reapply, the newest entry of
+    // any kind; 0 for none (a read-only session knows no journal).
+    std::int64_t nextUndo() const;
+    std::int64_t nextRedo() const;
+    std::int64_t lastJournalSeq() const { return m_journal.empty() ? 0 : m_journal.back().seq; }
+    // The journal, oldest first (read from the project folder).
+    Expected<std::vector<io::JournalEntry>> history() const;
+    // Deletes the trash: the files removed photos and undone additions left there. The commands
+    // that need them can no longer be undone (or redone). Returns the number of files deleted.
+    Expected<std::size_t> purgeTrash();
     const model::Mesh& mesh() const { return m_mesh; }
     const io::MeshReport& meshReport() const { return m_meshReport; }
     const samples::SampleStore& store() const { return m_store; }
@@ -242,12 +303,18 @@ public:
     Status setModel(model::ReflectanceModel m, std::optional<model::FitDomain> domain = std::nullopt,
                     std::optional<model::ModelSelection> selection = std::nullopt);
 
-    // Sample propagation for the next fits (README "Propagation"); saved in the project.
+    // Scoring candidates (model_selection.h): the model of the in-memory project only, never
+    // saved (commits meanwhile save the model of record) nor published; restoreModel() brings the
+    // model of record back.
+    void scoreWithModel(model::ReflectanceModel m);
+    void restoreModel();
+
+    // Sample propagation for the next fits (docs/method.md "Propagation"); saved in the project.
     Status setPropagation(const model::PropagationSettings& settings);
     // What propagation did in the last fit or ingest.
     const PropagationReport& propagationReport() const { return m_propagationReport; }
 
-    // Colour calibration (README "Colour calibration"). calibrateColor measures the chart, fits
+    // Colour calibration (docs/method.md "Colour calibration"). calibrateColor measures the chart, fits
     // the correction and stores it in the view; the view's photos are re-projected at the next
     // fit. On any failure the view keeps its previous correction. clearColor removes it.
     Expected<ColorReport> calibrateColor(int view, const ViewColorRequest& request, const Job& job = Job::quiet());
@@ -285,7 +352,9 @@ public:
                                  const fit::FitOptions& options = {});
     // Runs the projection of photos, full rebuilds of the moments and the per-vertex fit on this
     // GPU context from now on (compiles the shaders; the context must outlive the session and be
-    // current on the calling thread). Without it: the CPU. A photo the GPU cannot take (beyond
+    // current on the calling thread, the worker, whenever the session is called). With
+    // options.resident, every model snapshot of a polynomial fit also holds its coefficients on
+    // the GPU (ModelSnapshot::gpu), for a viewer's context of the same share group. Without it: the CPU. A photo the GPU cannot take (beyond
     // its storage-block limit) is projected on the CPU, with a notice.
     Status useGpu(gpu::Context& context, const fit::GpuFitOptions& options = {});
     // The fitted model relit from a camera (render/relight_renderer.h), on the GPU when one is in
@@ -295,7 +364,7 @@ public:
     // Incremental: project one photo, add it to the moments and refit, O(vertices).
     Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
 
-    // The next light for the view (README "Next light"); brings the samples up to date first and
+    // The next light for the view (docs/method.md "Next light"); brings the samples up to date first and
     // changes nothing in the project.
     Expected<SuggestReport> suggestLight(int view, const SuggestRequest& request, const Job& job = Job::quiet());
 
@@ -318,8 +387,55 @@ private:
     // a note in `report`, or an error when photos were asked for).
     Expected<align::PhotoTexture> alignedPhotos(int view, const model::Photo& photo, const AlignRequest& request,
                                                 AlignReport& report, const Job& job) const;
-    Session() = default;
-    Status save();
+    Session();
+    // One change to the project (see "Changes"): `after` is the whole new project.
+    struct Change {
+        std::string command;                  // the journal's name ("photo remove")
+        std::string summary;                  // one line for history
+        nlohmann::json args = nlohmann::json::object();
+        std::vector<std::string> added;       // files the command copied in (removed on failure)
+        std::vector<std::string> removed;     // files to move to the trash
+        std::vector<Event> events;            // published once it is committed
+        bool derived = false;                 // state the pipeline learnt, not a user's command
+    };
+    Status commit(model::Project after, Change change);
+    // inOneEntry's state while its body runs: commits save the manifest and move files but
+    // journal nothing; the batch's entry is appended at its end.
+    struct Batch {
+        io::JournalEntry entry;   // seq, names, the record of the project before
+        std::string beforeText;   // project.json's bytes before the batch
+        model::Project before;
+        std::vector<Event> events;
+        int commits = 0;          // a batch of one change keeps that change's names
+        std::string innerCommand, innerSummary;
+        nlohmann::json innerArgs;
+    };
+    std::optional<Batch> m_batch;
+    Status commitInBatch(model::Project after, Change change);
+    // Takes back everything a batch did (files, manifest, the live project).
+    void rollBackBatch(const Batch& batch);
+    // The journal entry's number for the next change.
+    std::int64_t nextSeq() const { return m_journal.empty() ? 1 : m_journal.back().seq + 1; }
+    // A new model snapshot from a fit that started at `started`, and its event.
+    void publishModel(const fit::FitResult& r, std::chrono::steady_clock::time_point started);
+    // Takes back the change of journal entry `reverts` (undo and redo of command `target`).
+    Expected<io::JournalEntry> revertBy(std::int64_t reverts, io::JournalKind kind, std::int64_t target);
+    Expected<io::JournalEntry> revert(const io::JournalEntry& entry, io::JournalKind kind, const io::JournalEntry& target);
+    // detectLights on the view's spheres (there are some).
+    Expected<std::vector<LightDetection>> detectLightsOnSpheres(int view, bool all, const Job& job);
+    // Removes what a failed change had begun to record (its history file and trash folder).
+    void removeRecord(std::int64_t seq) const;
+    // After a whole-project change (undo, redo, removals): forgets every derived in-memory state.
+    void resetDerivedState();
+    void publish(const Event& e) const;
+    void notify(Severity severity, std::string text, ErrorSubject subject = {}) const;
+    // The job with its progress also published as Progress events.
+    Job withProgressEvents(const Job& job) const;
+    std::optional<model::Settings> m_modelOfRecord;  // while scoring with another model
+    std::vector<io::JournalEntry> m_journal;  // writing sessions: read at open, appended by commit
+    std::shared_ptr<Snapshots> m_snapshots;
+    std::vector<std::pair<int, EventHandler>> m_handlers;
+    int m_nextHandler = 1;
     // Forgets the in-memory samples of a view's photos (its camera or colours changed).
     void dropSamplesOfView(int view);
     std::uint64_t cacheKey(const model::Photo& p) const;
@@ -358,15 +474,8 @@ private:
     void withdrawBorrowed(int threads);
     // Computes the propagation on the current store and adds it to the active accumulators.
     void lendSamples(const Job& job);
-    std::optional<fit::GpuFitter> m_gpuFitter;
-    std::optional<fit::GpuBasisFitter> m_gpuBasisFitter;  // the basis models' fit
-    std::optional<samples::GpuMoments> m_gpuMoments;
-    std::optional<samples::GpuNormalEquations> m_gpuEquations;
-    std::optional<samples::GpuProjector> m_gpuProjector;
-    mutable std::optional<render::GpuRelightRenderer> m_gpuRenderer;  // keeps the mesh resident
-    std::optional<suggest::GpuScorer> m_gpuScorer;
-    raster::IdRaster m_idRaster;  // the alignment's renders: the GPU after useGpu, else the CPU
-    fit::GpuFitOptions m_gpuOptions;
+    std::shared_ptr<GpuGraveyard> m_graveyard;  // the GPU models snapshots let go of (useGpu)
+    ComputeEngine m_engine;  // the CPU, or the GPU stages after useGpu
     // The active accumulators rebuilt from the store if stale, on the GPU when one is in use
     // unless `onCpu` (after the GPU failed at them).
     Status refreshMoments(const Job& job, bool onCpu = false);
@@ -378,5 +487,7 @@ private:
 };
 
 bool isFitCandidate(const model::Photo& p);
+// "3, 4, 7": photo ids for messages and summaries.
+std::string photoIdList(const std::vector<int>& ids);
 
 }  // namespace relume::pipeline

@@ -102,8 +102,8 @@ Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Phot
         report.referencePhotos.push_back(p->id);
     }
     if (request.against == AlignAgainst::Photos && aligned.empty())
-        return fail("no other view is aligned and has a photo to compare with; align one first, or use "
-                    "--against geometry");
+        return fail(ErrorCode::TooFewReferences, "no other view is aligned and has a photo to compare with; align one "
+                                                 "first, or compare with the mesh's geometry");
     if (aligned.empty()) return aligned;
     // Photos that see little of what this view sees cannot place it: geometry instead (auto).
     const double scale = std::min(1.0, 256.0 / std::max(report.start.width, report.start.height));
@@ -114,13 +114,15 @@ Expected<align::PhotoTexture> Session::alignedPhotos(int view, const model::Phot
     std::ostringstream m;
     m << "the other views' photos see only " << std::lround(share * 100) << " % of what this view sees "
       << "(at least " << std::lround(kMinTexturedShare * 100) << " % needed)";
-    if (request.against == AlignAgainst::Photos) return fail(m.str() + "; use --against geometry");
+    if (request.against == AlignAgainst::Photos)
+        return fail(ErrorCode::TooFewReferences, m.str() + "; compare with the mesh's geometry instead");
     report.notes.push_back(m.str() + ": compared with renders of the mesh instead");
     report.referencePhotos.clear();
     return align::PhotoTexture();
 }
 
-Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, const Job& job) {
+Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, const Job& outer) {
+    const Job job = withProgressEvents(outer);
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size())
         return fail("no view " + std::to_string(view));
     const model::View& v = m_project.views[view];
@@ -140,7 +142,7 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
             }
     }
     if (!photo && (request.refine || request.overlay))
-        return fail("view \"" + v.name + "\" has no photo to align with; add one first (relume add-photo)");
+        return fail(ErrorCode::NotFound, "view \"" + v.name + "\" has no photo to align with; add one first", {-1, v.name});
 
     AlignReport report;
     report.photoId = photo ? photo->id : 0;
@@ -176,7 +178,7 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
     report.hadPose = viewAligned(view);
     report.startChangePx = align::reprojectionDistance(m_mesh, v.camera, report.start).mean;
 
-    std::string source = report.startFrom == "init"     ? "given (align --init)"
+    std::string source = report.startFrom == "init"     ? "given (a start camera)"
                          : report.startFrom == "points" ? std::string(kPnpSource)
                                                         : v.cameraSource;
     bool changed = report.startFrom != "view";
@@ -194,8 +196,8 @@ Expected<AlignReport> Session::alignView(int view, const AlignRequest& request, 
         const align::VertexOcclusion occlusion =
             aligned.empty() ? align::computeOcclusion(m_mesh, {}, job) : align::VertexOcclusion{};
         auto refined = align::refineByMutualInformation(m_mesh, occlusion, *gray, report.start, options, job,
-                                                        aligned.empty() ? nullptr : &aligned, m_idRaster);
-        report.device = m_idRaster.gpu() ? "gpu" : "cpu";
+                                                        aligned.empty() ? nullptr : &aligned, m_engine.idRaster());
+        report.device = m_engine.idRaster().gpu() ? "gpu" : "cpu";
         if (!refined) return std::unexpected(refined.error());
         report.refinement = *refined;
         if (refined->converged) {

@@ -1,4 +1,4 @@
-// Session: colour calibration of a view from a chart photo (README "Colour calibration").
+// Session: colour calibration of a view from a chart photo (docs/method.md "Colour calibration").
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "pipeline/session.h"
@@ -21,7 +21,8 @@ Status checkChartSize(const fs::path& file, const cv::Mat& image, const model::V
 
 }  // namespace
 
-Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& request, const Job& job) {
+Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& request, const Job& outer) {
+    const Job job = withProgressEvents(outer);
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
     const model::View& v = m_project.views[view];
     if (request.photoId.has_value() == request.file.has_value())
@@ -33,8 +34,8 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
         if (!p) return fail("no photo " + std::to_string(*request.photoId) + " in the project");
         if (p->view != view)
             return fail("photo " + std::to_string(p->id) + " belongs to view \"" + m_project.views[p->view].name +
-                        "\", not \"" + v.name + "\": a chart corrects the photos of its own view (use --view " +
-                        m_project.views[p->view].name + ")");
+                        "\", not \"" + v.name + "\": a chart corrects the photos of its own view (calibrate view \"" +
+                        m_project.views[p->view].name + "\" with it)");
         chartPath = photoPath(*p);
         chartPhoto = p->id;
     } else {
@@ -54,6 +55,8 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
     correction.maskChart = request.maskChart.value_or(chartPhoto != 0);
     for (int k = 0; k < 4; ++k) correction.chartCorners[k] = report->chart.corners[k].cast<float>();
 
+    if (!writable())  // before copying the chart in
+        return fail(ErrorCode::ReadOnly, m_folder.string() + " was opened for reading; open it for writing to change it");
     // A separate chart photo is kept in the project, so the correction can be checked later.
     fs::path copied;
     if (chartPhoto == 0) {
@@ -72,14 +75,13 @@ Expected<ColorReport> Session::calibrateColor(int view, const ViewColorRequest& 
         correction.chartFile = m_project.findPhoto(chartPhoto)->file;
     }
 
-    const std::optional<model::ColorCorrection> before = v.color;
-    m_project.views[view].color = correction;
-    if (auto st = save(); !st) {
-        m_project.views[view].color = before;
-        std::error_code ec;
-        if (!copied.empty()) fs::remove(copied, ec);
-        return std::unexpected(st.error());
-    }
+    model::Project after = m_project;
+    after.views[view].color = correction;
+    Change change{"colour", "view \"" + v.name + "\": colour correction from " + correction.chartFile,
+                  {{"view", v.name}, {"chart", correction.chartFile}}};
+    if (!copied.empty()) change.added.push_back(correction.chartFile);  // removed again on failure
+    change.events.push_back(ColorCalibrated{view, false, correction.deltaEBefore, correction.deltaEAfter});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return std::unexpected(st.error());
     dropSamplesOfView(view);
     report->fit.correction = correction;
     return report;
@@ -89,12 +91,11 @@ Status Session::clearColor(int view) {
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
     model::View& v = m_project.views[view];
     if (!v.color) return {};
-    const std::optional<model::ColorCorrection> before = v.color;
-    v.color.reset();
-    if (auto st = save(); !st) {
-        v.color = before;
-        return st;
-    }
+    model::Project after = m_project;
+    after.views[view].color.reset();
+    Change change{"colour clear", "view \"" + v.name + "\": colour correction cleared", {{"view", v.name}}};
+    change.events.push_back(ColorCalibrated{view, true, 0, 0});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return st;
     dropSamplesOfView(view);
     return {};
 }

@@ -34,8 +34,10 @@ Expected<std::vector<model::SphereOutline>> Session::findSpheres(int view, std::
         *found = mirrorBallsAmong(*found, image->rgb);
         if (found->empty()) found = fail("no chrome sphere found (only round objects that light up broadly)");
     }
-    if (!found) return fail(photoPath(*photo).string() + ": " + found.error().message +
-                            " (give the outline with --circle CX,CY,R or --rim points)");
+    if (!found)
+        return fail(ErrorCode::NoSphere, photoPath(*photo).string() + ": " + found.error().message +
+                                             " (give the sphere's outline: a circle, or points on its rim)",
+                    {photo->id, m_project.views[view].name, photoPath(*photo).string()});
     if (auto st = setSpheres(view, *found); !st) return std::unexpected(st.error());
     return *found;
 }
@@ -48,18 +50,18 @@ Status Session::setSpheres(int view, std::vector<model::SphereOutline> spheres) 
             s.center.y() > cam.height - 1)
             return fail("a sphere outline must have a positive radius and its centre inside the " +
                         std::to_string(cam.width) + "×" + std::to_string(cam.height) + " photo");
-    const auto before = m_project.views[view].spheres;
-    const std::vector<model::Photo> photosBefore = m_project.photos;
-    m_project.views[view].spheres = std::move(spheres);
+    model::Project after = m_project;
+    const std::size_t count = spheres.size();
+    after.views[view].spheres = std::move(spheres);
     // The highlights were found inside the old outlines: they cannot be read through the new ones
-    // (a new focal then keeps the light as it is; `relume lights` finds them again).
-    for (auto& p : m_project.photos)
+    // (a new focal then keeps the light as it is; detecting the lights again finds them).
+    for (auto& p : after.photos)
         if (p.view == view) p.highlights.clear();
-    if (auto st = save(); !st) {
-        m_project.views[view].spheres = before;
-        m_project.photos = photosBefore;
-        return st;
-    }
+    const std::string& name = m_project.views[view].name;
+    Change change{"sphere", "view \"" + name + "\": " + std::to_string(count) + " sphere outline(s)",
+                  {{"view", name}, {"spheres", count}}};
+    change.events.push_back(ViewChanged{view, "spheres"});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return st;
     m_momentsValid = false;  // the masks changed: projections are recomputed (cache keys differ)
     m_store = samples::SampleStore(m_mesh.vertexCount());
     return {};
@@ -67,10 +69,25 @@ Status Session::setSpheres(int view, std::vector<model::SphereOutline> spheres) 
 
 Expected<std::vector<LightDetection>> Session::detectLights(int view, bool all, const Job& job) {
     if (auto st = checkView(m_project, view); !st) return std::unexpected(st.error());
-    if (m_project.views[view].spheres.empty()) {
-        auto found = findSpheres(view);
-        if (!found) return std::unexpected(found.error());
-    }
+    if (!m_project.views[view].spheres.empty()) return detectLightsOnSpheres(view, all, job);
+    // The spheres found first, then the lights: one change, undone as one.
+    std::vector<LightDetection> out;
+    const std::string name = m_project.views[view].name;
+    auto st = inOneEntry("lights", "view \"" + name + "\": spheres found, lights of its photos from them",
+                         {{"view", name}, {"all", all}}, [&]() -> Status {
+                             auto found = findSpheres(view);
+                             if (!found) return std::unexpected(found.error());
+                             auto lights = detectLightsOnSpheres(view, all, job);
+                             if (!lights) return std::unexpected(lights.error());
+                             out = std::move(*lights);
+                             return {};
+                         });
+    if (!st) return std::unexpected(st.error());
+    return out;
+}
+
+Expected<std::vector<LightDetection>> Session::detectLightsOnSpheres(int view, bool all, const Job& outer) {
+    const Job job = withProgressEvents(outer);
     const auto& v = m_project.views[view];
     std::vector<LightDetection> out;
     model::Project updated = m_project;
@@ -97,12 +114,13 @@ Expected<std::vector<LightDetection>> Session::detectLights(int view, bool all, 
         applyDetection(p, d);
         out.push_back(d);
     }
-    const model::Project before = std::move(m_project);
-    m_project = std::move(updated);
-    if (auto st = save(); !st) {
-        m_project = before;
-        return std::unexpected(st.error());
-    }
+    Change change{"lights", "view \"" + v.name + "\": lights of " + std::to_string(out.size()) + " photo(s) from the spheres",
+                  {{"view", v.name}, {"all", all}}};
+    for (const auto& d : out)
+        change.events.push_back(LightChanged{d.photo, d.status == model::LightStatus::Failed ? model::LightSource::None
+                                                                                            : model::LightSource::Sphere,
+                                             d.status, d.lightLp, d.confidence});
+    if (auto st = commit(std::move(updated), std::move(change)); !st) return std::unexpected(st.error());
     m_store = samples::SampleStore(m_mesh.vertexCount());  // lights changed: reload from the cache
     m_momentsValid = false;
     job.report(1.0, "finding highlights");
@@ -110,22 +128,21 @@ Expected<std::vector<LightDetection>> Session::detectLights(int view, bool all, 
 }
 
 Status Session::setLight(int photoId, const Eigen::Vector3d& lightLp) {
-    auto it = std::find_if(m_project.photos.begin(), m_project.photos.end(),
-                           [&](const model::Photo& p) { return p.id == photoId; });
-    if (it == m_project.photos.end()) return fail("no photo " + std::to_string(photoId));
+    model::Project after = m_project;
+    auto it = std::find_if(after.photos.begin(), after.photos.end(), [&](const model::Photo& p) { return p.id == photoId; });
+    if (it == after.photos.end()) return fail(ErrorCode::NotFound, "no photo " + std::to_string(photoId), {photoId});
     auto d = model::normalizedDirection(lightLp);
-    if (!d) return fail("photo " + std::to_string(photoId) + ": " + d.error().message);
-    const model::Photo before = *it;
+    if (!d) return fail(ErrorCode::InvalidArgument, "photo " + std::to_string(photoId) + ": " + d.error().message, {photoId});
     it->lightLp = *d;
     it->highlights.clear();
     it->lightSource = model::LightSource::Manual;
     it->lightStatus = model::LightStatus::Ok;
     it->lightConfidence = 1.0;
     it->lightMessage.clear();
-    if (auto st = save(); !st) {
-        *it = before;
-        return st;
-    }
+    Change change{"light set", "photo " + std::to_string(photoId) + ": light set by hand",
+                  {{"photo", photoId}, {"light_lp", {d->x(), d->y(), d->z()}}}};
+    change.events.push_back(LightChanged{photoId, model::LightSource::Manual, model::LightStatus::Ok, *d, 1.0});
+    if (auto st = commit(std::move(after), std::move(change)); !st) return st;
     m_store.remove(photoId);
     m_momentsValid = false;
     return {};
@@ -164,13 +181,17 @@ Expected<LpImport> Session::importLp(int view, const fs::path& path) {
         p.lightMessage.clear();
         ++result.matched;
     }
-    if (result.matched == 0) return fail(path.string() + " names none of the photos of view \"" + m_project.views[view].name + "\"");
-    const model::Project before = std::move(m_project);
-    m_project = std::move(updated);
-    if (auto st = save(); !st) {
-        m_project = before;
-        return std::unexpected(st.error());
-    }
+    const std::string& name = m_project.views[view].name;
+    if (result.matched == 0)
+        return fail(ErrorCode::NotFound, path.string() + " names none of the photos of view \"" + name + "\"",
+                    {-1, name, path.string()});
+    Change change{"lights import", "view \"" + name + "\": " + std::to_string(result.matched) + " light(s) from " +
+                                       path.filename().string(),
+                  {{"view", name}, {"file", path.string()}}};
+    for (const auto& p : updated.photos)
+        if (p.view == view && p.lightSource == model::LightSource::LpFile)
+            change.events.push_back(LightChanged{p.id, p.lightSource, p.lightStatus, p.lightLp, p.lightConfidence});
+    if (auto st = commit(std::move(updated), std::move(change)); !st) return std::unexpected(st.error());
     m_store = samples::SampleStore(m_mesh.vertexCount());
     m_momentsValid = false;
     return result;

@@ -1,4 +1,4 @@
-// Session: the next light for a view (README "Next light").
+// Session: the next light for a view (docs/method.md "Next light").
 #include <cmath>
 #include <limits>
 
@@ -9,15 +9,16 @@
 namespace relume::pipeline {
 namespace fs = std::filesystem;
 
-Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& request, const Job& job) {
+Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& request, const Job& outer) {
+    const Job job = withProgressEvents(outer);
     if (view < 0 || static_cast<std::size_t>(view) >= m_project.views.size()) return fail("no view " + std::to_string(view));
     if (auto st = requireAligned(view); !st) return std::unexpected(st.error());
-    const model::Camera& camera = m_project.views[view].camera;
+    const model::Camera camera = m_project.views[view].camera;  // a copy: updateSamples below may commit
     SuggestReport report;
     std::optional<std::vector<suggest::Candidate>> candidates;
     if (request.candidates) {
         auto lp = io::readLp(*request.candidates);
-        if (!lp) return fail("--candidates: " + lp.error().message);
+        if (!lp) return failWithContext(lp.error(), "the candidate lights: ");
         candidates.emplace();
         for (std::size_t i = 0; i < lp->entries.size(); ++i) {
             const Eigen::Vector3d world = model::lpToWorld(lp->entries[i].light, camera);
@@ -29,8 +30,9 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
             candidates->push_back({world, lp->entries[i].baseName, static_cast<int>(i)});
         }
         if (candidates->empty())
-            return fail("--candidates: every direction of " + request.candidates->string() +
-                        " was already used (drop --exclude-used, or give other candidates)");
+            return fail(ErrorCode::NothingLeft, "every candidate direction of " + request.candidates->string() +
+                                                    " was already used (keep the used ones, or give other candidates)",
+                        {-1, m_project.views[view].name, request.candidates->string()});
     }
     auto samples = updateSamples(job);
     if (!samples) return std::unexpected(samples.error());
@@ -53,7 +55,7 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
     options.minElevationDeg = request.minElevationDeg.value_or(
         request.candidates ? std::numeric_limits<double>::quiet_NaN() : SuggestRequest::kHandHeldMinElevationDeg);
     auto result = suggest::suggestLights(m_mesh, m_store, camera, options, candidates, job,
-                                         m_gpuScorer ? &*m_gpuScorer : nullptr);
+                                         m_engine.scorer());
     if (!result) return std::unexpected(result.error());
     report.result = std::move(*result);
     // (Without a limit nothing is moved or left out.)
@@ -61,10 +63,10 @@ Expected<SuggestReport> Session::suggestLight(int view, const SuggestRequest& re
     if (report.result.movedUp > 0)
         report.notes.push_back(std::to_string(report.result.movedUp) + " of the directions the vertices ask for lie below " +
                                limit() + "° elevation, out of a lamp's reach: moved up to " + limit() +
-                               "° (--min-elevation sets the limit)");
+                               "° (the lowest elevation can be set)");
     if (report.result.leftOut > 0)
         report.notes.push_back(std::to_string(report.result.leftOut) + " candidate(s) below " + limit() +
-                               "° elevation left out (--min-elevation sets the limit)");
+                               "° elevation left out (the lowest elevation can be set)");
     return report;
 }
 

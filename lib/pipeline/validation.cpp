@@ -56,7 +56,7 @@ Expected<ValidationReport> validate(const Session& session, const fit::FitResult
             report.notes.push_back(session.unalignedNote(static_cast<int>(v), unaligned[v], "control"));
     if (controls.empty() && !report.notes.empty()) return fail("no control photo can be used: " + report.notes.front());
     if (controls.empty())
-        return fail("the project has no control photo with a light; add some with `relume add-photo --control`");
+        return fail(ErrorCode::NotFound, "the project has no control photo with a light; add some as control photos");
     if (!errorMapFolder.empty()) {
         std::error_code ec;
         fs::create_directories(errorMapFolder, ec);

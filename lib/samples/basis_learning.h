@@ -30,7 +30,7 @@ struct LightSample {
 struct BasisLearningOptions {
     int grid = 16;
     int terms = 9;             // model::modelInfo(Learned).terms
-    // μ and ν, chosen on the RealRTI sets (README "Reflectance models"): 16 × 16 nodes with
+    // μ and ν, chosen on the RealRTI sets (docs/method.md "Reflectance models"): 16 × 16 nodes with
     // μ = 0.01, ν = 0.05 beat 24 × 24 and μ = 0.05 alone, by control and held-out PSNR.
     double smoothness = 0.01;  // μ
     double curvature = 0.05;   // ν

@@ -72,19 +72,10 @@ Expected<gpu::Buffer> chunkSums(bool addTo, const void* current, std::size_t byt
 
 Status halveChunk(std::size_t& chunk, const std::string& what, const std::string& why) {
     if (chunk <= 64)
-        return fail(what + " cannot allocate their buffers even for 64 vertices (" + why +
-                    "); lower --gpu-memory-budget or use --device cpu");
+        return fail(ErrorCode::GpuMemory, what + " cannot allocate their buffers even for 64 vertices (" + why +
+                    "); a smaller GPU memory budget processes it in chunks, or the CPU does it");
     chunk = std::max<std::size_t>(64, chunk / 2 / 64 * 64);
     return {};
-}
-
-std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,
-                             std::int64_t maxStorageBlockBytes, std::size_t largestPerVertex) {
-    std::size_t chunk = budget / std::max<std::size_t>(bytesPerVertex, 1);
-    if (maxStorageBlockBytes > 0)
-        chunk = std::min(chunk, static_cast<std::size_t>(maxStorageBlockBytes) / std::max<std::size_t>(largestPerVertex, 1));
-    chunk = std::max<std::size_t>(64, chunk / 64 * 64);
-    return std::min(chunk, (vertices + 63) / 64 * 64);
 }
 
 }  // namespace relume::samples

@@ -63,10 +63,4 @@ const Error* errorOf(const Expected<T>& allocation) {
 // same vertices again; an error naming `what` when it holds 64 vertices already.
 Status halveChunk(std::size_t& chunk, const std::string& what, const std::string& why);
 
-// Vertices a chunk holds within `budget` bytes at `bytesPerVertex`, and within the driver's
-// largest storage block for buffers of `largestPerVertex` bytes a vertex: a multiple of 64, at
-// least 64, at most the mesh rounded up.
-std::size_t gpuChunkVertices(std::size_t vertices, std::size_t budget, std::size_t bytesPerVertex,
-                             std::int64_t maxStorageBlockBytes, std::size_t largestPerVertex);
-
 }  // namespace relume::samples

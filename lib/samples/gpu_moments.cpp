@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "gpu/chunk_plan.h"
 #include "gpu/shaders.h"
 #include "samples/gpu_chunk.h"
 
@@ -45,10 +46,9 @@ Status GpuMoments::accumulate(const model::Mesh& mesh, const GpuAccumulationInpu
     if (n == 0) return {};
     const std::size_t photoCount = input.photos.size();
     const auto& info = m_context->info();
-    const std::size_t budget = options.memoryBudget ? options.memoryBudget : info.defaultMemoryBudget();
     // The largest buffers: the samples and the moments.
-    std::size_t chunk = gpuChunkVertices(n, budget, bytesPerVertex(photoCount), info.maxStorageBlockBytes,
-                                         std::max<std::size_t>(6 * photoCount, sizeof(VertexMoments)));
+    std::size_t chunk = gpu::chunkVertices(info, options.memoryBudget, n, bytesPerVertex(photoCount),
+                                           std::max<std::size_t>(6 * photoCount, sizeof(VertexMoments)));
     m_lastChunk = chunk;
 
     auto centerBuffer = gpu::uploadBuffer(input.centers.data(), input.centers.size() * sizeof(float));

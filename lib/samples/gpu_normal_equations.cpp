@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "gpu/chunk_plan.h"
 #include "gpu/shaders.h"
 #include "samples/gpu_chunk.h"
 #include "samples/moments.h"
@@ -60,11 +61,10 @@ Status GpuNormalEquations::accumulate(const model::Mesh& mesh, const GpuAccumula
 
     const auto& gl = m_context->info();
     const std::size_t stride = out.stride();
-    const std::size_t budget = options.memoryBudget ? options.memoryBudget : gl.defaultMemoryBudget();
     // Per vertex: three vec4 of geometry, the row, the count, and every photo's bit index and sample.
     const std::size_t perVertex = 12 * sizeof(float) + stride * sizeof(double) + 4 + photoCount * 7;
-    std::size_t chunk = gpuChunkVertices(n, budget, perVertex, gl.maxStorageBlockBytes,
-                                         std::max<std::size_t>(6 * photoCount, stride * sizeof(double)));
+    std::size_t chunk = gpu::chunkVertices(gl, options.memoryBudget, n, perVertex,
+                                           std::max<std::size_t>(6 * photoCount, stride * sizeof(double)));
 
     auto centerBuffer = gpu::uploadBuffer(input.centers.data(), input.centers.size() * sizeof(float));
     auto srgbBuffer = gpu::uploadBuffer(srgb.data(), srgb.size() * sizeof(float));

@@ -10,7 +10,7 @@ namespace relume::samples {
 namespace {
 
 std::unexpected<Error> allocationFailed(const Error& e) {
-    return std::unexpected(Error{"the GPU projection cannot allocate its buffers (" + e.message + "); use --device cpu"});
+    return fail(ErrorCode::GpuMemory, "the GPU projection cannot allocate its buffers (" + e.message + "); the CPU can project it");
 }
 
 }  // namespace

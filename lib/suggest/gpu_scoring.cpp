@@ -29,7 +29,9 @@ Status GpuScorer::prepare(const model::Mesh& mesh, const ViewSamples& s) {
     auto angles = gpu::uploadBuffer(s.angles.data(), s.angles.size() * sizeof(float));
     auto photoBits = gpu::uploadBuffer(s.photoBits.data(), s.photoBits.size() * sizeof(std::uint32_t));
     for (auto* b : {&vertices, &eyeBuffer, &thetaMax, &offsets, &angles, &photoBits})
-        if (!*b) return fail("the GPU suggestion cannot hold the view's samples (" + b->error().message + "); use --device cpu");
+        if (!*b)
+            return fail(ErrorCode::GpuMemory, "the GPU suggestion cannot hold the view's samples (" + b->error().message +
+                                                  "); the CPU can score them");
     m_vertices = std::move(*vertices);
     m_eyes = std::move(*eyeBuffer);
     m_thetaMax = std::move(*thetaMax);

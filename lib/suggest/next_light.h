@@ -31,7 +31,7 @@ enum class SuggestMeasure {
     // The angle between the candidate and the nearest light that gave the vertex a kept sample (at
     // most π/2; a vertex without a sample gains π/2), averaged over the vertices the candidate
     // lights (counted as at least 5 % of the visible vertices). The default: on the mini-dome experiment it beats random orders where the paper's
-    // measure does not (README "Next light").
+    // measure does not (docs/method.md "Next light").
     LightAngle,
     // METHOD.md and the paper: the distance in θ = ∠(R, E) to the vertex's closest sample angle
     // (clamped to θ_max), summed over the vertices the candidate lights.
@@ -61,7 +61,7 @@ struct SuggestOptions {
     double minCosLight = 0.05;  // a simulated sample needs N·L above this (as the projection)
     double minCosView = 0.2;    // a vertex votes and scores only when N·E is above this
     // Where a lamp can be: at least this elevation in the view's frame (degrees above the plane
-    // through the object facing the camera; README "Next light"). A voted direction below it is
+    // through the object facing the camera; docs/method.md "Next light"). A voted direction below it is
     // moved up to it (same azimuth); candidates below it are left out. NaN: anywhere.
     double minElevationDeg = std::numeric_limits<double>::quiet_NaN();
 };

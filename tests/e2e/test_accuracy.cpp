@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "io/mesh_io.h"
-#include "pipeline/experiments.h"
-#include "pipeline/rti_protocol.h"
+#include "lab/experiments.h"
+#include "lab/rti_protocol.h"
 #include "support/test_support.h"
 #include "synth/shapes.h"
 
@@ -14,7 +14,7 @@ TEST(Accuracy, ExactCubicIsRecovered) {
     test::TempDir dir;
     const auto mesh = synth::makeIcosphere(4);
     const auto material = synth::CoefficientMaterial::smooth(mesh, model::ReflectanceModel::Cubic);
-    pipeline::SyntheticExperiment e{"exact", &mesh, &material, {}};
+    lab::SyntheticExperiment e{"exact", &mesh, &material, {}};
     e.spec.width = e.spec.height = 768;
     e.spec.sixteenBit = true;
     e.spec.chromeSphere = false;
@@ -25,7 +25,7 @@ TEST(Accuracy, ExactCubicIsRecovered) {
     // The fit's exactness: every vertex from its own samples (a borrowed sample carries its
     // neighbour's slightly different coefficients).
     e.propagate = false;
-    auto r = pipeline::runSyntheticExperiment(dir.path(), e, model::ReflectanceModel::Cubic);
+    auto r = lab::runSyntheticExperiment(dir.path(), e, model::ReflectanceModel::Cubic);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_GT(r->fitted, r->vertices / 3);
     EXPECT_LE(r->maxCoefficientError, 1e-3);
@@ -38,18 +38,18 @@ TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
     auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
     ASSERT_TRUE(loaded);
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
-    pipeline::SyntheticExperiment e{"ggx", &loaded->mesh, &material, {}};
+    lab::SyntheticExperiment e{"ggx", &loaded->mesh, &material, {}};
     e.spec.width = 400;
     e.spec.height = 300;
     e.spec.fitLights = 40;
     e.spec.controlLights = 4;
-    auto cos = pipeline::runSyntheticExperiment(dir / "cos", e, model::ReflectanceModel::CosCubic);
+    auto cos = lab::runSyntheticExperiment(dir / "cos", e, model::ReflectanceModel::CosCubic);
     ASSERT_TRUE(cos) << cos.error().message;
-    auto cubic = pipeline::runSyntheticExperiment(dir / "cubic", e, model::ReflectanceModel::Cubic);
+    auto cubic = lab::runSyntheticExperiment(dir / "cubic", e, model::ReflectanceModel::Cubic);
     ASSERT_TRUE(cubic) << cubic.error().message;
     fit::FitOptions constant;
     constant.maxDegree = 0;
-    auto mean = pipeline::runSyntheticExperiment(dir / "mean", e, model::ReflectanceModel::Cubic, constant);
+    auto mean = lab::runSyntheticExperiment(dir / "mean", e, model::ReflectanceModel::Cubic, constant);
     ASSERT_TRUE(mean) << mean.error().message;
     std::cout << "control PSNR (sRGB): cos-cubic " << cos->meanPsnrSrgb << ", cubic " << cubic->meanPsnrSrgb
               << ", mean colour " << mean->meanPsnrSrgb << " dB\n";
@@ -58,7 +58,7 @@ TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
     EXPECT_GT(cos->meanPsnrSrgb, cubic->meanPsnrSrgb);  // the default is the better model
     // `auto`, chosen without the control photos, is at least 3 dB above the paper's cubic.
     e.autoModel = true;
-    auto chosen = pipeline::runSyntheticExperiment(dir / "auto", e, model::ReflectanceModel::Cubic);
+    auto chosen = lab::runSyntheticExperiment(dir / "auto", e, model::ReflectanceModel::Cubic);
     ASSERT_TRUE(chosen) << chosen.error().message;
     std::cout << "auto chose " << model::modelName(chosen->model) << "/" << model::domainName(chosen->domain) << ": "
               << chosen->meanPsnrSrgb << " dB\n";
@@ -68,9 +68,9 @@ TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
 
 TEST(Accuracy, RealRtiSetWithAPhotometricRelief) {
     test::TempDir dir;
-    auto cos = pipeline::runRtiExperiment(dir / "cos", test::dataPath("realrti/item3"), model::ReflectanceModel::CosCubic);
+    auto cos = lab::runRtiExperiment(dir / "cos", test::dataPath("realrti/item3"), model::ReflectanceModel::CosCubic);
     ASSERT_TRUE(cos) << cos.error().message;
-    auto cubic = pipeline::runRtiExperiment(dir / "cubic", test::dataPath("realrti/item3"), model::ReflectanceModel::Cubic);
+    auto cubic = lab::runRtiExperiment(dir / "cubic", test::dataPath("realrti/item3"), model::ReflectanceModel::Cubic);
     ASSERT_TRUE(cubic) << cubic.error().message;
     std::cout << "item3 control PSNR (sRGB): cos-cubic " << cos->meanPsnrSrgb << ", cubic " << cubic->meanPsnrSrgb << " dB\n";
     EXPECT_EQ(cos->controlPhotos, 9u);
@@ -82,10 +82,10 @@ TEST(Accuracy, RealRtiSetWithAPhotometricRelief) {
 }
 
 TEST(Accuracy, RtiProtocolAutoReachesRelightLabsBestOnItem9) {
-    // The protocol (pipeline/rti_protocol.h); RelightLab's best on item9 is its bilinear
+    // The protocol (lab/rti_protocol.h); RelightLab's best on item9 is its bilinear
     // basis at 24.34 dB, the paper's cubic is about 4 dB lower.
     test::TempDir dir;
-    auto r = pipeline::runRtiProtocol(dir / "item9", test::dataPath("realrti/item9"),
+    auto r = lab::runRtiProtocol(dir / "item9", test::dataPath("realrti/item9"),
                                       {{model::ReflectanceModel::Cubic, model::FitDomain::Linear}}, true);
     ASSERT_TRUE(r) << r.error().message;
     ASSERT_EQ(r->candidates.size(), 2u);
@@ -108,7 +108,7 @@ TEST(Accuracy, TheLearnedBasisReachesRelightLabsDataDrivenBasesOnItems3And5) {
     const std::pair<const char*, double> sets[] = {{"item3", 27.11}, {"item5", 31.73}};
     for (const auto& [item, target] : sets) {
         test::TempDir dir;
-        auto r = pipeline::runRtiProtocol(dir / item, test::dataPath(std::string("realrti/") + item),
+        auto r = lab::runRtiProtocol(dir / item, test::dataPath(std::string("realrti/") + item),
                                           {{model::ReflectanceModel::Hsh2, model::FitDomain::Srgb}}, true);
         ASSERT_TRUE(r) << r.error().message;
         ASSERT_EQ(r->candidates.size(), 2u);
@@ -140,7 +140,7 @@ TEST(Accuracy, TwoViewsPredictEachViewWithinOneDbOfThatViewAlone) {
     synth::AcquisitionSpec b = a;
     b.viewFrom = Eigen::Vector3d(std::sin(30 * M_PI / 180), 0, std::cos(30 * M_PI / 180));
     b.seed = 2;
-    auto r = pipeline::runTwoViewExperiment(dir / "two", loaded->mesh, material, a, b);
+    auto r = lab::runTwoViewExperiment(dir / "two", loaded->mesh, material, a, b);
     ASSERT_TRUE(r) << r.error().message;
     for (int v = 0; v < 2; ++v) {
         std::cout << "view " << v << ": both views (" << model::modelName(r->jointModel) << "/"

@@ -1,5 +1,5 @@
 // The `relume` command line end to end: real files in, exit codes, one-line errors, --json
-// documents (README "JSON output") and output files checked.
+// documents (docs/json.md "JSON output") and output files checked.
 #include <gtest/gtest.h>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>

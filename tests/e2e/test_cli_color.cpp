@@ -142,6 +142,20 @@ TEST(CliColor, CalibratesAViewAppliesItAtTheNextFitAndTurnsItOff) {
     EXPECT_TRUE(relumeJson({"info", c.p(), "--json"})["views"][0]["color"].is_null());
     const auto again = storedSamples(c.project);
     for (std::size_t k = 0; k < before.size(); ++k) EXPECT_EQ(again[k].rgb(), before[k].rgb()) << "photo " << k;
+
+    // Undo brings the correction back, byte for byte; undo again takes it away with its chart copy.
+    const auto manifestNow = [&] { return test::readText(fs::path(c.p()) / "project.json"); };
+    const std::string withoutColour = manifestNow();
+    ASSERT_EQ(runRelume({"undo", c.p()}).exitCode, 0);  // the clearing
+    EXPECT_FALSE(relumeJson({"info", c.p(), "--json"})["views"][0]["color"].is_null());
+    const std::string chartFile = relumeJson({"info", c.p(), "--json"})["views"][0]["color"]["chart_file"];
+    ASSERT_TRUE(fs::exists(fs::path(c.p()) / chartFile));
+    ASSERT_EQ(runRelume({"undo", c.p()}).exitCode, 0);  // the calibration
+    EXPECT_TRUE(relumeJson({"info", c.p(), "--json"})["views"][0]["color"].is_null());
+    EXPECT_FALSE(fs::exists(fs::path(c.p()) / chartFile)) << "the chart copy goes to the trash";
+    ASSERT_EQ(runRelume({"redo", c.p()}).exitCode, 0);
+    EXPECT_TRUE(fs::exists(fs::path(c.p()) / chartFile));
+    EXPECT_NE(manifestNow(), withoutColour);
 }
 
 // A chart photo taken darker than the object's photos: gains of 2.5 (5 for red, with the cast).

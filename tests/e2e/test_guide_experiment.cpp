@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/mesh_io.h"
-#include "pipeline/experiments.h"
-#include "pipeline/guide_experiment.h"
+#include "lab/experiments.h"
+#include "lab/guide_experiment.h"
 #include "support/test_support.h"
 #include "synth/materials.h"
 
@@ -17,21 +17,21 @@ namespace {
 
 // The experiment on a bunny mesh under the experiments' material; `shape` sets the dome's size.
 template <typename Shape>
-Expected<pipeline::GuideResult> runBunnyDome(const test::TempDir& dir, const char* mesh, Shape shape) {
+Expected<lab::GuideResult> runBunnyDome(const test::TempDir& dir, const char* mesh, Shape shape) {
     auto loaded = io::loadMesh(test::dataPath(std::string("meshes/bunny/") + mesh));
     if (!loaded) return std::unexpected(loaded.error());
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
-    pipeline::GuideExperimentSpec spec;
+    lab::GuideExperimentSpec spec;
     spec.name = "bunny";
     spec.mesh = &loaded->mesh;
     spec.material = &material;
     shape(spec);
-    return pipeline::runGuideExperiment(dir.path(), spec);
+    return lab::runGuideExperiment(dir.path(), spec);
 }
 
 TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
     test::TempDir dir;
-    auto r = runBunnyDome(dir, "bun_zipper_res4.ply", [](pipeline::GuideExperimentSpec& spec) {
+    auto r = runBunnyDome(dir, "bun_zipper_res4.ply", [](lab::GuideExperimentSpec& spec) {
         spec.domeLights = 16;
         spec.controlLights = 4;
         spec.maxPhotos = 9;
@@ -50,8 +50,8 @@ TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
     EXPECT_DOUBLE_EQ(r->curve("suggested reflection").psnr[0], r->curve("random 1").psnr[0]);
     EXPECT_DOUBLE_EQ(r->curve("uniform").psnr[0], r->curve("random 2").psnr[0]);
     EXPECT_GT(r->allLightsPsnr, 15.0);
-    ASSERT_TRUE(pipeline::writeGuideCsv(dir / "g.csv", *r));
-    ASSERT_TRUE(pipeline::writeGuidePlot(dir / "g.png", *r));
+    ASSERT_TRUE(lab::writeGuideCsv(dir / "g.csv", *r));
+    ASSERT_TRUE(lab::writeGuidePlot(dir / "g.png", *r));
     const std::string csv = test::readText(dir / "g.csv");
     EXPECT_EQ(csv.rfind("photos,suggested,suggested reflection,random 1,random 2,random median,uniform\n5,", 0), 0u) << csv;
     EXPECT_FALSE(cv::imread((dir / "g.png").string()).empty());
@@ -65,7 +65,7 @@ TEST(GuideExperiment, SmallDomeGivesEveryCurveAndWritesThem) {
 // order, 32.23 / 33.01, is better here, as on the bench's dragon and its first bunny photos).
 TEST(GuideExperiment, SuggestedOrderBeatsRandomOrdersOnTheBunnyDome) {
     test::TempDir dir;
-    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](pipeline::GuideExperimentSpec& spec) {
+    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](lab::GuideExperimentSpec& spec) {
         spec.maxPhotos = 15;
         spec.randomOrders = 3;
         spec.width = 240;
@@ -92,8 +92,8 @@ TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
     auto loaded = io::loadMesh(test::dataPath("meshes/dragon/dragon.ply"));
     ASSERT_TRUE(loaded) << loaded.error().message;
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
-    auto r = pipeline::runPropagationExperiment(dir.path(), loaded->mesh, material,
-                                                pipeline::propagationAcquisition(true));
+    auto r = lab::runPropagationExperiment(dir.path(), loaded->mesh, material,
+                                                lab::propagationAcquisition(true));
     ASSERT_TRUE(r) << r.error().message;
     ASSERT_GT(r->without.seen, 10000u);
     const double before = static_cast<double>(r->without.fitted) / r->without.seen;
@@ -114,13 +114,13 @@ TEST(Propagation, RaisesTheFittedShareOnTheDragonWithoutLosingAccuracy) {
 // (measured: 29.27 / 33.43 / 34.63 dB against 24.21 / 31.79 / 33.74 random median and
 // 26.09 / 33.20 / 33.55 uniform; the suggestions the lamp followed before this issue gave
 // 24.79 / 26.22 / 26.50, the lamp landing a median 35.8° from them). On the dragon the same loop
-// beats both at 10 and 15 photos but not the uniform order at 20 (`relume bench`, README "Next light").
+// beats both at 10 and 15 photos but not the uniform order at 20 (`relume bench`, docs/method.md "Next light").
 namespace relume {
 
 TEST(GuideExperiment, HandHeldLoopBeatsRandomAndUniformOrdersOnTheBunny) {
     test::TempDir dir;
-    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](pipeline::GuideExperimentSpec& spec) {
-        spec.lamp = pipeline::GuideExperimentSpec::Lamp::HandHeld;
+    auto r = runBunnyDome(dir, "bun_zipper_res2.ply", [](lab::GuideExperimentSpec& spec) {
+        spec.lamp = lab::GuideExperimentSpec::Lamp::HandHeld;
         spec.domeLights = 300;
         spec.maxPhotos = 20;
         spec.checkpoints = {10, 15, 20};
@@ -137,7 +137,7 @@ TEST(GuideExperiment, HandHeldLoopBeatsRandomAndUniformOrdersOnTheBunny) {
         EXPECT_GT(hand, r->psnrAt("uniform", photos)) << photos << " photos";
     }
     // The plot draws the loop's curve in the guided order's red, with the others.
-    ASSERT_TRUE(pipeline::writeGuidePlot(dir / "hand.png", *r));
+    ASSERT_TRUE(lab::writeGuidePlot(dir / "hand.png", *r));
     const cv::Mat plot = cv::imread((dir / "hand.png").string());  // BGR
     ASSERT_FALSE(plot.empty());
     int red = 0;

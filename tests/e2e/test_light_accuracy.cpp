@@ -3,15 +3,15 @@
 
 #include <iostream>
 
-#include "pipeline/light_experiments.h"
+#include "lab/light_experiments.h"
 #include "support/test_support.h"
 
 using namespace relume;
 
 // The figures: synthetic mean ≤ 0.25°, max ≤ 1°; real median ≤ 2° against lights.txt.
 TEST(LightAccuracy, SyntheticSpheresAnywhereInTheFrame) {
-    pipeline::SphereLightSpec spec;  // 60 lights, elevations 10–90°, 5 placements, 8-bit with noise
-    auto r = pipeline::runSyntheticSphereLights(spec);
+    lab::SphereLightSpec spec;  // 60 lights, elevations 10–90°, 5 placements, 8-bit with noise
+    auto r = lab::runSyntheticSphereLights(spec);
     ASSERT_TRUE(r) << r.error().message;
     std::cout << "synthetic: " << r->errorsDeg.size() << " lights, mean " << r->meanDeg << "°, max " << r->maxDeg
               << "°, outline error " << r->outlineErrorPx << " px, failed " << r->failed << "\n";
@@ -24,7 +24,7 @@ TEST(LightAccuracy, SyntheticSpheresAnywhereInTheFrame) {
 
 TEST(LightAccuracy, RealChromeSphereAgreesWithItsReference) {
     for (const bool detected : {false, true}) {
-        auto r = pipeline::runUwChromeLights(test::dataPath("uw_psm"), detected);
+        auto r = lab::runUwChromeLights(test::dataPath("uw_psm"), detected);
         ASSERT_TRUE(r) << r.error().message;
         std::cout << (detected ? "detected outline" : "outline from the mask") << ":";
         for (std::size_t i = 0; i < r->errorsDeg.size(); ++i) std::cout << " " << r->names[i] << " " << r->errorsDeg[i] << "°";

@@ -9,7 +9,7 @@
 
 #include "io/mesh_io.h"
 #include "io/ply_export.h"
-#include "pipeline/align_experiments.h"
+#include "lab/align_experiments.h"
 #include "synth/acquisition.h"
 #include "synth/shapes.h"
 #include <fstream>
@@ -32,7 +32,7 @@ TempDir::~TempDir() {
 }
 
 model::Camera sceauxCamera(int image) {
-    auto cameras = pipeline::readSceauxCameras(dataPath("sceaux/cameras_from_scene_mvs.json"));
+    auto cameras = lab::readSceauxCameras(dataPath("sceaux/cameras_from_scene_mvs.json"));
     EXPECT_TRUE(cameras) << cameras.error().message;
     EXPECT_LT(image, static_cast<int>(cameras->size()));
     return (*cameras)[static_cast<std::size_t>(image)];

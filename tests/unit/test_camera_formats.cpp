@@ -240,7 +240,8 @@ TEST(CameraFormats, PickCameraByName) {
     auto none = io::pickCamera(*cams, "IMG_9.jpg");
     ASSERT_FALSE(none);
     expectContains(none.error().message, "00000.jpg, 00001.jpg");
-    expectContains(none.error().message, "--image");
+    expectContains(none.error().message, "image name");
+    EXPECT_EQ(none.error().code, ErrorCode::AmbiguousCamera);  // the CLI adds "--image NAME" for this code
     auto unnamed = io::pickCamera(*cams, "");
     ASSERT_FALSE(unnamed);
     expectContains(unnamed.error().message, "2 cameras");

@@ -176,7 +176,8 @@ TEST(ColorChart, NoChartOrAPartialChartIsAClearError) {
     auto none = pipeline::calibrateFromChart(empty, request(ColorModel::Channel));
     ASSERT_FALSE(none);
     EXPECT_NE(none.error().message.find("no ColorChecker Classic found"), std::string::npos) << none.error().message;
-    EXPECT_NE(none.error().message.find("--corners"), std::string::npos);
+    EXPECT_NE(none.error().message.find("corners"), std::string::npos);
+    EXPECT_EQ(none.error().code, ErrorCode::ChartNotFound);  // the CLI adds "--corners" for this code
 
     // Half the chart beyond the right edge of the frame.
     auto spec = greenCast();

@@ -1,4 +1,4 @@
-// The "enough / not yet" rule of a view's coverage (README "Coverage").
+// The "enough / not yet" rule of a view's coverage (docs/method.md "Coverage").
 #include <gtest/gtest.h>
 
 #include "pipeline/session.h"

@@ -13,7 +13,7 @@
 #include "align/overlay.h"
 #include "align/reprojection.h"
 #include "io/mesh_io.h"
-#include "pipeline/align_experiments.h"
+#include "lab/align_experiments.h"
 #include "support/test_support.h"
 
 using namespace relume;
@@ -113,8 +113,8 @@ TEST(MiRefine, EachUnknownMovesTheImageByAboutOnePixel) {
 }
 
 namespace {
-pipeline::AlignExperimentSpec smallSyntheticSpec() {
-    pipeline::AlignExperimentSpec spec;
+lab::AlignExperimentSpec smallSyntheticSpec() {
+    lab::AlignExperimentSpec spec;
     spec.starts = 3;
     spec.syntheticWidth = 640;
     spec.syntheticHeight = 480;
@@ -126,7 +126,7 @@ pipeline::AlignExperimentSpec smallSyntheticSpec() {
 TEST(MiRefine, RecoversTheCameraOfASyntheticPhotoFromTheIssuesPerturbation) {
     test::TempDir dir("relume-mi");
     const auto spec = smallSyntheticSpec();
-    auto r = pipeline::runSyntheticAlignment(test::dataPath("meshes/bunny/bun_zipper_res4.ply"), dir / "acq", spec);
+    auto r = lab::runSyntheticAlignment(test::dataPath("meshes/bunny/bun_zipper_res4.ply"), dir / "acq", spec);
     ASSERT_TRUE(r) << r.error().message;
     for (const auto& t : r->trials) {
         EXPECT_TRUE(t.converged) << "start " << t.start;
@@ -158,7 +158,7 @@ TEST(MiRefine, AStartTooFarOffIsReportedNotConvergedAndKeepsTheStart) {
     spec.starts = 1;
     spec.perturbation = {25, 0.3, 0.3};  // far outside what MI can recover
     spec.refine.levels = {160, 320};
-    auto r = pipeline::runSyntheticAlignment(test::dataPath("meshes/bunny/bun_zipper_res4.ply"), dir / "acq", spec);
+    auto r = lab::runSyntheticAlignment(test::dataPath("meshes/bunny/bun_zipper_res4.ply"), dir / "acq", spec);
     ASSERT_TRUE(r) << r.error().message;
     const auto& t = r->trials.front();
     if (!t.converged) {

@@ -8,7 +8,7 @@
 #include "align/mi_refine.h"
 #include "align/photo_texture.h"
 #include "io/mesh_io.h"
-#include "pipeline/align_experiments.h"
+#include "lab/align_experiments.h"
 #include "pipeline/alignment.h"
 #include "raster/rasterizer.h"
 #include "raster/views.h"
@@ -50,13 +50,13 @@ TEST(PhotoTexture, RenderedFromAPhotosOwnCameraItGivesThatPhotoBack) {
 }
 
 TEST(PhotoTexture, ASceauxPhotoPerturbedAsInTheIssueIsBroughtBackWithinTwoPixels) {
-    pipeline::AlignExperimentSpec spec;
+    lab::AlignExperimentSpec spec;
     spec.photos = {3};
     spec.starts = 1;
     spec.seed = 5;
     spec.againstAlignedPhotos = true;
     spec.refine = align::miOptionsAgainstPhotos();
-    auto r = pipeline::runSceauxAlignment(test::dataPath("sceaux"), spec);
+    auto r = lab::runSceauxAlignment(test::dataPath("sceaux"), spec);
     ASSERT_TRUE(r) << r.error().message;
     ASSERT_EQ(r->trials.size(), 1u);
     const auto& t = r->trials.front();

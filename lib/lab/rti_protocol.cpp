@@ -1,4 +1,4 @@
-#include "pipeline/rti_protocol.h"
+#include "lab/rti_protocol.h"
 
 #include <chrono>
 
@@ -6,7 +6,8 @@
 #include "pipeline/rti_import.h"
 #include "pipeline/validation.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
+using namespace relume::pipeline;
 namespace fs = std::filesystem;
 
 std::vector<int> rtiProtocolControlPositions() { return {2, 8, 14, 20, 26, 32, 38, 44}; }
@@ -60,4 +61,4 @@ Expected<RtiProtocolResult> runRtiProtocol(const fs::path& folder, const fs::pat
     return out;
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

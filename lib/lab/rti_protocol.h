@@ -1,5 +1,5 @@
 #pragma once
-// The RTI comparison protocol (README "Reflectance models"): an RTI folder imported through
+// The RTI comparison protocol (docs/method.md "Reflectance models"): an RTI folder imported through
 // `import-rti` (relief by photometric stereo) with the photos at .lp positions 2, 8, …, 44 held out
 // as control photos, every candidate model fitted on the rest and scored as the RTI tools are:
 // every second pixel of each control photo in both directions, 8-bit sRGB, the mean of the
@@ -11,7 +11,7 @@
 #include "base/job.h"
 #include "model/reflectance.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 // 2, 8, 14, 20, 26, 32, 38, 44.
 std::vector<int> rtiProtocolControlPositions();
@@ -41,4 +41,4 @@ Expected<RtiProtocolResult> runRtiProtocol(const std::filesystem::path& folder,
                                            const std::vector<RtiCandidate>& candidates, bool withAuto,
                                            const Job& job = Job::quiet());
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

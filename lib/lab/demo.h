@@ -14,7 +14,7 @@
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 struct DemoOptions {
     std::filesystem::path out = "relume-demo";
@@ -28,12 +28,12 @@ struct DemoOptions {
 struct DemoReport {
     std::filesystem::path out, project, ply;
     std::vector<std::filesystem::path> renders;
-    FitSummary fit;
-    ValidationReport validation;
+    pipeline::FitSummary fit;
+    pipeline::ValidationReport validation;
     std::vector<std::string> notes;
 };
 
 // Refuses to write into an existing folder that is not an earlier demo output.
 Expected<DemoReport> runDemo(const DemoOptions& options, const Job& job = Job::quiet());
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

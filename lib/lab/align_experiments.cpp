@@ -1,4 +1,4 @@
-#include "pipeline/align_experiments.h"
+#include "lab/align_experiments.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,8 @@
 #include "synth/acquisition.h"
 #include "synth/materials.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
+using namespace relume::pipeline;
 namespace fs = std::filesystem;
 
 void AlignExperiment::summarise() {
@@ -186,4 +187,4 @@ Expected<AlignExperiment> runSyntheticAlignment(const fs::path& bunnyMesh, const
     return out;
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

@@ -1,4 +1,4 @@
-#include "pipeline/guide_experiment.h"
+#include "lab/guide_experiment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -21,7 +21,8 @@
 #include "pipeline/validation.h"
 #include "synth/acquisition.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
+using namespace relume::pipeline;
 namespace fs = std::filesystem;
 
 namespace {
@@ -395,4 +396,4 @@ Status writeGuidePlot(const fs::path& path, const GuideResult& r) {
     return io::writePng8(path, plot);
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

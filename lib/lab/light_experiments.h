@@ -9,7 +9,7 @@
 
 #include "base/error.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 struct SpherePlacement {
     Eigen::Vector2d imagePosition;  // of the sphere's centre, as fractions of width and height
@@ -45,4 +45,4 @@ Expected<LightAccuracy> runSyntheticSphereLights(const SphereLightSpec& spec);
 // compared with lights.txt.
 Expected<LightAccuracy> runUwChromeLights(const std::filesystem::path& uwPsmFolder, bool useDetectedOutline);
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

@@ -13,7 +13,7 @@
 #include "synth/acquisition.h"
 #include "synth/materials.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 struct ExperimentResult {
     std::string name;
@@ -92,4 +92,4 @@ Expected<PropagationResult> runPropagationExperiment(const std::filesystem::path
                                                      model::ReflectanceModel model = model::ReflectanceModel::CosCubic,
                                                      const Job& job = Job::quiet());
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

@@ -1,4 +1,4 @@
-#include "pipeline/experiments.h"
+#include "lab/experiments.h"
 
 #include <cmath>
 
@@ -10,7 +10,8 @@
 #include "pipeline/validation.h"
 #include "raster/views.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
+using namespace relume::pipeline;
 namespace fs = std::filesystem;
 
 namespace {
@@ -232,4 +233,4 @@ Expected<PropagationResult> runPropagationExperiment(const fs::path& folder, con
     return result;
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

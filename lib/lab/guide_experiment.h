@@ -24,7 +24,7 @@
 #include "suggest/next_light.h"
 #include "synth/materials.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 struct GuideExperimentSpec {
     std::string name;
@@ -70,4 +70,4 @@ Expected<GuideResult> runGuideExperiment(const std::filesystem::path& folder, co
 Status writeGuideCsv(const std::filesystem::path& path, const GuideResult& r);
 Status writeGuidePlot(const std::filesystem::path& path, const GuideResult& r);
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

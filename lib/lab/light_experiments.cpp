@@ -1,4 +1,4 @@
-#include "pipeline/light_experiments.h"
+#include "lab/light_experiments.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@
 #include "synth/photo_renderer.h"
 #include "synth/shapes.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 namespace fs = std::filesystem;
 
 namespace {
@@ -115,7 +115,7 @@ Expected<LightAccuracy> runSyntheticSphereLights(const SphereLightSpec& spec) {
                                                     spec.noiseLevels, rng, options.region);
             if (!outline) {
                 auto found = calib::detectSpheres(photo);
-                if (!found) return fail("placement " + std::to_string(k + 1) + ": " + found.error().message);
+                if (!found) return failWithContext(found.error(), "placement " + std::to_string(k + 1) + ": ");
                 outline = *closest(*found, px);
                 if (spec.trueOutline) outline = silhouette(camera, *options.sphere);
                 acc.outlineErrorPx = std::max(acc.outlineErrorPx, outlineErrorPx(*outline, camera, *options.sphere));
@@ -164,7 +164,7 @@ Expected<LightAccuracy> runUwChromeLights(const fs::path& folder, bool useDetect
     std::vector<Eigen::Vector2d> points;
     for (const auto& p : rim) points.emplace_back(p.x, p.y);
     auto given = calib::fitOutline(points, false);
-    if (!given) return fail("uw_psm mask outline: " + given.error().message);
+    if (!given) return failWithContext(given.error(), "uw_psm mask outline: ");
     model::SphereOutline outline = *given;
     // The automatic outline, compared with the given one; used when found.
     if (auto found = calib::detectSpheres(photos.front()); found) {
@@ -173,7 +173,7 @@ Expected<LightAccuracy> runUwChromeLights(const fs::path& folder, bool useDetect
         if (useDetectedOutline) outline = found->front();
     } else {
         acc.outlineErrorPx = -1;  // not found
-        if (useDetectedOutline) return fail("uw_psm chrome.0.png: " + found.error().message);
+        if (useDetectedOutline) return failWithContext(found.error(), "uw_psm chrome.0.png: ");
     }
     for (int i = 0; i < count; ++i) {
         acc.names.push_back("chrome." + std::to_string(i));
@@ -190,4 +190,4 @@ Expected<LightAccuracy> runUwChromeLights(const fs::path& folder, bool useDetect
     return acc;
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

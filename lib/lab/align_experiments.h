@@ -14,13 +14,13 @@
 #include "base/job.h"
 #include "pipeline/alignment.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
 
 struct AlignExperimentSpec {
     std::vector<int> photos;  // sceaux photo indices 0..6; empty: all
     int starts = 20;          // random perturbations per photo
     unsigned seed = 11;
-    CameraPerturbation perturbation;
+    pipeline::CameraPerturbation perturbation;
     align::MiRefineOptions refine;
     bool refinedMesh = true;  // sceaux: the 87,685-vertex mesh (else the 7,378-vertex one)
     // sceaux: compare each photo with the mesh textured by the other photos at their reference
@@ -68,4 +68,4 @@ Expected<AlignExperiment> runSyntheticAlignment(const std::filesystem::path& bun
 // one per image of the scene in its order (image i is images/0000i.jpg; not all are shipped).
 Expected<std::vector<model::Camera>> readSceauxCameras(const std::filesystem::path& file);
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab

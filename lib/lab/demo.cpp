@@ -1,4 +1,4 @@
-#include "pipeline/demo.h"
+#include "lab/demo.h"
 
 #include <fstream>
 
@@ -12,7 +12,8 @@
 #include "synth/acquisition.h"
 #include "synth/materials.h"
 
-namespace relume::pipeline {
+namespace relume::lab {
+using namespace relume::pipeline;
 namespace fs = std::filesystem;
 
 namespace {
@@ -106,4 +107,4 @@ Expected<DemoReport> runDemo(const DemoOptions& options, const Job& job) {
     return report;
 }
 
-}  // namespace relume::pipeline
+}  // namespace relume::lab
