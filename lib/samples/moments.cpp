@@ -93,7 +93,15 @@ struct PhotoGroups {
 // once. Compiled twice, for AVX2 machines and for any x86-64, picked at run time.
 constexpr std::size_t kBlock = 256;
 
-__attribute__((target_clones("avx2", "default")))
+// ThreadSanitizer instruments the ifunc resolver that target_clones makes, and that resolver runs
+// while the program is being loaded, before the sanitizer's runtime exists: one plain version then.
+#if defined(__SANITIZE_THREAD__)
+#define RELUME_AVX2_CLONES
+#else
+#define RELUME_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
+RELUME_AVX2_CLONES
 void buildRange(const model::Mesh& mesh, const PhotoGroups& groups, bool cosine, std::size_t begin,
                 std::size_t end, VertexMoments* moments, std::uint32_t* counts) {
     const std::size_t groupCount = groups.centers.size();
