@@ -150,7 +150,7 @@ Status appendJournal(const fs::path& folder, const JournalEntry& entry) {
 }
 
 std::string manifestHash(std::string_view bytes) {
-    std::uint64_t h = 1469598103934665603ull;
+    std::uint64_t h = 14695981039346656037ull;  // FNV-1a's 64-bit offset basis
     for (unsigned char c : bytes) {
         h ^= c;
         h *= 1099511628211ull;

@@ -7,7 +7,6 @@
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 
-#include "base/log.h"
 #include "io/atomic_file.h"
 #include "io/camera_json.h"
 #include "io/image_io.h"

@@ -412,6 +412,9 @@ private:
     };
     std::optional<Batch> m_batch;
     Status commitInBatch(model::Project after, Change change);
+    // The project just saved becomes the live one; while scoring (scoreWithModel) it keeps the
+    // model being scored.
+    void adoptSaved(model::Project saved);
     // Takes back everything a batch did (files, manifest, the live project).
     void rollBackBatch(const Batch& batch);
     // The journal entry's number for the next change.

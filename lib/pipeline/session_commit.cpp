@@ -106,10 +106,10 @@ Status Session::commit(model::Project after, Change change) {
         return fail(ErrorCode::ReadOnly, m_folder.string() + " was opened for reading; open it for writing to change it",
                     {-1, "", m_folder.string()});
     }
-    if (m_batch) return commitInBatch(std::move(after), std::move(change));
-    const std::string beforeText = currentManifest(m_folder);
     // While candidates are scored (scoreWithModel) the saved model stays the one of record.
     if (m_modelOfRecord) after.settings = *m_modelOfRecord;
+    if (m_batch) return commitInBatch(std::move(after), std::move(change));
+    const std::string beforeText = currentManifest(m_folder);
     const std::string afterText = io::manifestText(after);
     io::JournalEntry entry;
     entry.seq = nextSeq();
@@ -157,11 +157,15 @@ Status Session::commit(model::Project after, Change change) {
     }
     m_journal.push_back(entry);
     const std::uint64_t version = m_snapshots->publishProject(after);  // the saved project: the model of record
-    if (m_modelOfRecord) after.settings.model = m_project.settings.model;  // still scoring
-    m_project = std::move(after);
+    adoptSaved(std::move(after));
     for (const auto& e : change.events) publish(e);
     publish(ProjectCommitted{version, entry.command, entry.seq});
     return {};
+}
+
+void Session::adoptSaved(model::Project saved) {
+    if (m_modelOfRecord) saved.settings.model = m_project.settings.model;  // still scoring with it
+    m_project = std::move(saved);
 }
 
 Status Session::commitInBatch(model::Project after, Change change) {
@@ -169,7 +173,6 @@ Status Session::commitInBatch(model::Project after, Change change) {
     const auto removeAdded = [&] {
         for (const auto& a : change.added) fs::remove(m_folder / a, ec);
     };
-    if (m_modelOfRecord) after.settings = *m_modelOfRecord;
     MoveLog moves(m_folder);
     for (const auto& file : change.removed) {
         if (!fs::exists(m_folder / file, ec)) continue;  // already gone (a photo whose file was lost)
@@ -193,8 +196,7 @@ Status Session::commitInBatch(model::Project after, Change change) {
         m_batch->innerSummary = change.summary;
         m_batch->innerArgs = change.args;
     }
-    if (m_modelOfRecord) after.settings.model = m_project.settings.model;  // still scoring
-    m_project = std::move(after);
+    adoptSaved(std::move(after));
     return {};
 }
 
@@ -264,9 +266,9 @@ Status Session::inOneEntry(const std::string& command, const std::string& summar
         return appended;
     }
     m_journal.push_back(done.entry);
-    model::Project published = m_project;
-    if (m_modelOfRecord) published.settings = *m_modelOfRecord;
-    const std::uint64_t version = m_snapshots->publishProject(published);
+    model::Project saved = m_project;
+    if (m_modelOfRecord) saved.settings = *m_modelOfRecord;
+    const std::uint64_t version = m_snapshots->publishProject(saved);
     for (const auto& e : done.events) publish(e);
     publish(ProjectCommitted{version, done.entry.command, done.entry.seq});
     return {};
@@ -323,7 +325,17 @@ Expected<io::JournalEntry> Session::revert(const io::JournalEntry& x, io::Journa
     if (io::manifestHash(current) != m_journal.back().afterHash)
         return fail(ErrorCode::UndoUnavailable,
                     "cannot " + what + ": project.json was changed outside Relume's journal since its last entry (#" +
-                        std::to_string(m_journal.back().seq) + "), so restoring an earlier state would lose that change");
+                        std::to_string(m_journal.back().seq) + "), so restoring an earlier state would lose that change; put "
+                        "the file back as it was to undo (the next change keeps the edit, and undo then goes no further back "
+                        "than it)");
+    // An edit outside the journal after `x` (a later entry that did not start from where the one
+    // before it ended) would be lost by going back to before `x`.
+    for (std::size_t i = 1; i < m_journal.size(); ++i)
+        if (m_journal[i - 1].seq >= x.seq && m_journal[i].beforeHash != m_journal[i - 1].afterHash)
+            return fail(ErrorCode::UndoUnavailable,
+                        "cannot " + what + ": project.json was changed outside Relume's journal after it (before #" +
+                            std::to_string(m_journal[i].seq) + "), and going back to before #" + std::to_string(x.seq) +
+                            " would lose that change");
     std::error_code ec;
     auto beforeText = io::readFile(m_folder / x.beforeFile);
     if (x.beforeFile.empty() || !beforeText)

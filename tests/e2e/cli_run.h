@@ -26,4 +26,19 @@ inline nlohmann::json relumeJson(const std::vector<std::string>& args) {
     return j;
 }
 
+// A new project at `project` on the acquisition's mesh, with one view "front" (its camera).
+inline void newFrontViewProject(const std::string& project, const SphereAcquisition& files) {
+    EXPECT_EQ(runRelume({"new", project, "--mesh", files.mesh.string()}).exitCode, 0);
+    EXPECT_EQ(runRelume({"add-view", project, "--camera", files.camera.string(), "--name", "front"}).exitCode, 0);
+}
+
+// `photos` added to view "front" with the acquisition's .lp lights (as control photos with `control`).
+inline void addFrontPhotos(const std::string& project, const SphereAcquisition& files,
+                           const std::vector<std::filesystem::path>& photos, bool control = false) {
+    std::vector<std::string> args = {"add-photo", project, "--view", "front", "--lp", files.lights.string()};
+    if (control) args.push_back("--control");
+    for (const auto& f : photos) args.push_back(f.string());
+    EXPECT_EQ(runRelume(args).exitCode, 0);
+}
+
 }  // namespace relume::test

@@ -31,11 +31,8 @@ HistoryScene& scene() {
 std::string project(const std::string& name) {
     const auto& s = scene();
     const std::string p = (s.dir / name).string();
-    EXPECT_EQ(runRelume({"new", p, "--mesh", s.files.mesh.string()}).exitCode, 0);
-    EXPECT_EQ(runRelume({"add-view", p, "--camera", s.files.camera.string(), "--name", "front"}).exitCode, 0);
-    std::vector<std::string> args = {"add-photo", p, "--view", "front", "--lp", s.files.lights.string()};
-    for (const auto& f : s.files.fitPhotos) args.push_back(f.string());
-    EXPECT_EQ(runRelume(args).exitCode, 0);
+    test::newFrontViewProject(p, s.files);
+    test::addFrontPhotos(p, s.files, s.files.fitPhotos);
     return p;
 }
 

@@ -38,16 +38,10 @@ SafetyScene& scene() {
 fs::path project(const std::string& name, int fit = 6) {
     const auto& s = scene();
     const fs::path p = s.dir / name;
-    EXPECT_EQ(runRelume({"new", p.string(), "--mesh", s.files.mesh.string()}).exitCode, 0);
-    EXPECT_EQ(runRelume({"add-view", p.string(), "--camera", s.files.camera.string(), "--name", "front"}).exitCode, 0);
-    std::vector<std::string> control = {"add-photo", p.string(), "--view", "front", "--control", "--lp",
-                                        s.files.lights.string()};
-    for (const auto& c : s.files.controlPhotos) control.push_back(c.string());
-    EXPECT_EQ(runRelume(control).exitCode, 0);
+    test::newFrontViewProject(p.string(), s.files);
+    test::addFrontPhotos(p.string(), s.files, s.files.controlPhotos, true);
     if (fit == 0) return p;
-    std::vector<std::string> args = {"add-photo", p.string(), "--view", "front", "--lp", s.files.lights.string()};
-    for (int i = 0; i < fit; ++i) args.push_back(s.files.fitPhotos[i].string());
-    EXPECT_EQ(runRelume(args).exitCode, 0);
+    test::addFrontPhotos(p.string(), s.files, {s.files.fitPhotos.begin(), s.files.fitPhotos.begin() + fit});
     EXPECT_EQ(runRelume({"fit", p.string()}).exitCode, 0);
     return p;
 }

@@ -395,3 +395,21 @@ TEST(SessionHistory, APhotoWhoseFileIsGoneCanStillBeRemovedAndRestored) {
     ASSERT_TRUE(s.undo());
     EXPECT_EQ(manifest(s), before);
 }
+
+TEST(SessionHistory, AnEditOutsideTheJournalIsNeverUndoneSilently) {
+    Fixture f;
+    auto s = f.project();
+    const int a = s.project().photos[0].id, b = s.project().photos[1].id;
+    ASSERT_TRUE(s.setRole({a}, model::PhotoRole::Control));
+    // By hand, between two commands: the next command starts from the edited file.
+    test::writeText(s.folder() / "project.json", manifest(s) + " ");
+    ASSERT_TRUE(s.setRole({b}, model::PhotoRole::Control));
+    ASSERT_TRUE(s.undo());  // back to the edited file: the edit stays
+    EXPECT_EQ(manifest(s).back(), ' ');
+    const auto before = test::snapshot(s.folder());
+    auto past = s.undo();  // further back would drop the edit: refused
+    ASSERT_FALSE(past);
+    EXPECT_EQ(past.error().code, ErrorCode::UndoUnavailable);
+    EXPECT_NE(past.error().message.find("changed outside"), std::string::npos) << past.error().message;
+    EXPECT_EQ(test::snapshot(s.folder()), before);
+}
