@@ -1,4 +1,4 @@
-# Debian package of the command-line tool (the studio joins it when it exists).
+# Debian package: the command-line tool and Relume Studio (its desktop entry starts relume-studio).
 set(CPACK_GENERATOR "DEB")
 set(CPACK_PACKAGE_NAME "relume")
 set(CPACK_PACKAGE_VENDOR "Relume")

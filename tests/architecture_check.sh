@@ -63,5 +63,22 @@ if grep -rn 'PROJECT_SOURCE_DIR}/\.\./shared' "$root/app" "$root/lib" --include=
     echo "a build-time path to the shared data is compiled in (the line above): find it at run time"
     status=1
 fi
+# The studio is a client of the engine, like the CLI: it reaches the pipeline (sessions, commands,
+# events, snapshots) and the plain types below it, the renderer its viewport draws with and the
+# GPU context it wraps; never the stages themselves (fitting, sampling, calibration ...). Its
+# benchmark may build synthetic scenes.
+for used in $(grep -rhoE '#include "[a-z_]+/' "$root/app/studio" --exclude-dir=bench | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do
+    case " base model io gpu render pipeline viewport panels " in
+        *" $used "*) ;;
+        *) echo "app/studio includes lib/$used: the studio reaches the engine through lib/pipeline only:"
+           grep -rn "#include \"$used/" "$root/app/studio" --exclude-dir=bench
+           status=1 ;;
+    esac
+done
+# Widgets hold no pipeline logic: no panel or the viewport calls a Session (the Engine does).
+if grep -rnE 'pipeline::Session\b|Session::' "$root/app/studio/panels" "$root/app/studio/viewport"; then
+    echo "a widget calls the Session (the lines above): widgets ask the Engine (app/studio/engine.h)"
+    status=1
+fi
 [ $status -eq 0 ] && echo "architecture: ok"
 exit $status

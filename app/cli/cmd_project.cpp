@@ -7,6 +7,7 @@
 #include "cli_common.h"
 #include "cli_json.h"
 #include "io/camera_json.h"
+#include "pipeline/view_setup.h"
 #include "pipeline/alignment.h"
 #include "pipeline/rti_import.h"
 #include "pipeline/session.h"
@@ -73,27 +74,13 @@ Status runNew(const NewArgs& a) {
 Status runAddView(const AddViewArgs& a, const GlobalOptions& g) {
     auto s = openSession(a.project, Access::Write, g);
     if (!s) return std::unexpected(s.error());
-    std::string how;
-    auto camera = a.camera.empty() ? pipeline::cameraFromPhoto(a.fromPhoto, a.focal, &how) : io::readCameraFile(a.camera);
-    if (!camera) return std::unexpected(camera.error());
-    int view = 0;
-    // The view and, from a photo, its placeholder pose: one change.
-    const std::string shown = a.name.empty() ? "view" + std::to_string(s->project().views.size()) : a.name;
-    auto added = s->inOneEntry("view add", "added view \"" + shown + "\" (pose from a photo, not aligned)", {{"view", shown}},
-                               [&]() -> Status {
-        auto v = s->addView(*camera, a.name);
-        if (!v) return std::unexpected(v.error());
-        view = *v;
-        if (!a.camera.empty()) return {};
-        // The pose is not known yet: say so wherever the view's camera is shown.
-        return s->setCamera(view, *camera, "from photo (focal: " + how + "; " + std::string(model::kPoseNotAligned) + ")");
-    });
-    if (!added) return added;
-    if (a.camera.empty()) {
-        if (!a.json)
-            std::cout << "focal " << camera->fx << " px (" << how
-                      << "); the pose is unknown: align the view before fitting (relume align --points)\n";
-    }
+    auto added = pipeline::addView(*s, {a.camera, a.fromPhoto, a.focal, a.name});
+    if (!added) return std::unexpected(added.error());
+    const int view = added->view;
+    const model::Camera* camera = &added->camera;
+    if (!added->aligned && !a.json)
+        std::cout << "focal " << camera->fx << " px (" << added->focalFrom
+                  << "); the pose is unknown: align the view before fitting (relume align --points)\n";
     const auto& name = s->project().views[view].name;
     if (a.json) printJson({{"view", view}, {"name", name}});
     else std::cout << "added view " << view << " \"" << name << "\" (" << camera->width << "×" << camera->height << ")\n";

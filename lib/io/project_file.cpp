@@ -165,15 +165,15 @@ Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vecto
 
 }  // namespace
 
-Expected<model::Project> projectFromJson(const json& j) {
+Expected<model::Project> projectFromJson(const json& j, bool readNewer) {
     if (!j.is_object() || j.value("format", "") != "relume-project")
         return fail("not a Relume project manifest (\"format\" is not \"relume-project\")");
     model::Project p;
     if (!j.contains("schema") || !j["schema"].is_number_integer())
         return fail("the manifest has no integer \"schema\"");
     p.schemaVersion = j["schema"].get<int>();
-    if (p.schemaVersion > model::Project::kSchemaVersion)
-        return fail("the project was written by a newer Relume (schema " +
+    if (p.schemaVersion > model::Project::kSchemaVersion && !readNewer)
+        return fail(ErrorCode::NewerSchema, "the project was written by a newer Relume (schema " +
                     std::to_string(p.schemaVersion) + ", this version reads up to " +
                     std::to_string(model::Project::kSchemaVersion) + "); update Relume to open it");
     if (p.schemaVersion < 1) return fail("invalid schema version " + std::to_string(p.schemaVersion));
@@ -328,7 +328,7 @@ json settingsToJson(const model::Settings& s) {
               {"max_iterations", s.propagation.maxIterations}}}};
 }
 
-Expected<model::Project> loadProject(const fs::path& folder) {
+Expected<model::Project> loadProject(const fs::path& folder, bool readNewer) {
     std::error_code ec;
     if (!fs::is_directory(folder, ec))
         return fail(folder.string() + ": no such project folder (create one with `relume new`)");
@@ -337,7 +337,7 @@ Expected<model::Project> loadProject(const fs::path& folder) {
     if (!text) return failWithContext(text.error(), folder.string() + " is not a Relume project: ");
     json j = json::parse(*text, nullptr, false);
     if (j.is_discarded()) return fail(manifest.string() + ": not valid JSON (corrupt or truncated)");
-    return withContext(projectFromJson(j), manifest.string() + ": ");
+    return withContext(projectFromJson(j, readNewer), manifest.string() + ": ");
 }
 
 std::string manifestText(const model::Project& p) { return projectToJson(p).dump(2) + "\n"; }

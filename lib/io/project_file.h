@@ -20,7 +20,9 @@ namespace relume::io {
 
 constexpr const char* kManifestName = "project.json";
 
-Expected<model::Project> projectFromJson(const nlohmann::json& j);
+// With `readNewer`, a manifest of a newer schema is read for the fields this version knows (for a
+// read-only look: what the newer version added is not there); otherwise it fails (NewerSchema).
+Expected<model::Project> projectFromJson(const nlohmann::json& j, bool readNewer = false);
 // The "settings" object of the manifest (also what `relume info --json` shows).
 nlohmann::json settingsToJson(const model::Settings& s);
 nlohmann::json modelSelectionToJson(const model::ModelSelection& selection);
@@ -33,8 +35,9 @@ nlohmann::json sphereToJson(const model::SphereOutline& o);
 nlohmann::json colorCorrectionToJson(const model::ColorCorrection& c);
 nlohmann::json projectToJson(const model::Project& p);
 
-// Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer.
-Expected<model::Project> loadProject(const std::filesystem::path& folder);
+// Fails when the folder has no manifest, the manifest is corrupt, or its schema is newer (unless
+// `readNewer`, projectFromJson).
+Expected<model::Project> loadProject(const std::filesystem::path& folder, bool readNewer = false);
 Status saveProject(const std::filesystem::path& folder, const model::Project& p);
 // The bytes saveProject writes.
 std::string manifestText(const model::Project& p);

@@ -108,7 +108,7 @@ Expected<ProjectLock> ProjectLock::acquire(const fs::path& projectFolder, const 
     const fs::path path = projectFolder / kLockName;
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0)
-        return fail("cannot lock " + projectFolder.string() + " for writing (" + path.string() + ": " +
+        return fail(ErrorCode::ReadOnly, "cannot lock " + projectFolder.string() + " for writing (" + path.string() + ": " +
                     std::strerror(errno) + "); is the project folder writable?");
     auto shared = std::make_shared<Shared>();
     shared->fd = fd;
@@ -118,7 +118,7 @@ Expected<ProjectLock> ProjectLock::acquire(const fs::path& projectFolder, const 
             return fail("cannot lock " + projectFolder.string() + " for writing (" + std::strerror(errno) + ")");
         if (std::chrono::steady_clock::now() >= deadline) {
             const auto holder = readHolder(projectFolder);
-            return fail(projectFolder.string() + " is being changed by " +
+            return fail(ErrorCode::Busy, projectFolder.string() + " is being changed by " +
                         (holder ? describe(*holder) : std::string("another process")) +
                         "; wait until it has finished (or stop it) and run the command again");
         }

@@ -108,7 +108,8 @@ Expected<Session> Session::open(const fs::path& folder, const OpenOptions& optio
         if (!read) return std::unexpected(read.error());
         journal = std::move(*read);
     }
-    auto project = io::loadProject(folder);  // read with the lock held: the latest manifest
+    // Read with the lock held: the latest manifest.
+    auto project = io::loadProject(folder, !options.write && options.readNewerSchema);
     if (!project) return std::unexpected(project.error());
     auto loaded = io::loadMesh(folder / project->meshFile);
     if (!loaded) return failWithContext(loaded.error(), "the project's mesh cannot be read: ");
@@ -128,6 +129,12 @@ Expected<Session> Session::open(const fs::path& folder, const OpenOptions& optio
             s.notify(Severity::Warning, folder.string() + ": \"" + gone->command + "\" (pid " + std::to_string(gone->pid) +
                                             ") ended without finishing; its lock was taken over (what it had not saved is not in the project)",
                      {-1, "", folder.string()});
+    if (s.m_project.schemaVersion > model::Project::kSchemaVersion)
+        s.notify(Severity::Warning, folder.string() + " was written by a newer Relume (schema " +
+                                        std::to_string(s.m_project.schemaVersion) + "; this version knows up to " +
+                                        std::to_string(model::Project::kSchemaVersion) +
+                                        "): opened read-only, with what this version knows of it; update Relume to change it",
+                 {-1, "", folder.string()});
     s.m_snapshots->publishProject(s.m_project);
     return s;
 }
@@ -748,6 +755,7 @@ Status Session::refreshMoments(const Job& job, bool onCpu) {
 }
 
 Expected<fit::FitResult> Session::fitMoments(const fit::FitOptions& options, const Job& job) {
+    job.report(0.0, "fitting");  // a stage of its own for progress bars (the fit itself reports nothing)
     fit::FitResult r;
     if (auto st = usesMoments() ? m_engine.fit(m_moments, options, r, job) : m_engine.fit(m_equations, options, r, job); !st)
         return std::unexpected(st.error());
@@ -774,6 +782,15 @@ void judgeCoverage(ViewCoverage& c) {
                       "%.0f° or less (%.0f° needed)", 100 * share, 100 * ViewCoverage::kEnoughFittedShare, c.p90GapDeg,
                       ViewCoverage::kEnoughGapDeg);
     c.verdict = text;
+}
+
+std::vector<float> Session::vertexGapsDeg(int view, const Job& job) const {
+    const auto gaps = fit::computeCoverage(m_mesh, m_store, m_project.views.at(view).camera.center(), {}, job);
+    std::vector<float> out(gaps.size());
+    std::transform(gaps.begin(), gaps.end(), out.begin(), [](const fit::VertexCoverage& g) {
+        return g.gap * static_cast<float>(180.0 / 3.14159265358979323846);  // NaN stays NaN
+    });
+    return out;
 }
 
 ViewCoverage Session::coverage(int view, const fit::FitResult& fit, const Job& job, const fs::path* image) const {

@@ -216,6 +216,9 @@ struct OpenOptions {
     std::string command = "relume";  // what the writer does, for a second writer's message
     double waitSeconds = 5;           // how long to wait while another process writes the project
     EventHandler events;              // subscribed from the start: sees the notices of the open itself
+    // Read only: a project from a newer Relume is opened for the fields this version knows (a
+    // warning says so) instead of refused. Ignored for writing, which always refuses it.
+    bool readNewerSchema = false;
 };
 
 class Session {
@@ -372,6 +375,9 @@ public:
     // With `image`, also writes the view's coverage image there (PNG, render/coverage_image.h).
     ViewCoverage coverage(int view, const fit::FitResult& fit, const Job& job = Job::quiet(),
                           const std::filesystem::path* image = nullptr) const;
+    // Each vertex's largest angular gap for the view, degrees (fit/coverage.h); NaN where the
+    // vertex faces away from the view's camera. A viewer's "coverage gap" display.
+    std::vector<float> vertexGapsDeg(int view, const Job& job = Job::quiet()) const;
 
     std::filesystem::path photoPath(const model::Photo& p) const { return m_folder / p.file; }
     // Refuses an output path on the project's own files (io::checkOutputPath): every file a

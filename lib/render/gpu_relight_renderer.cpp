@@ -21,6 +21,28 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
                                                   const model::Camera& camera, const Eigen::Vector3d& light,
                                                   const RenderOptions& options, const Job& job,
                                                   const fit::ResidentFit* resident) {
+    auto frame = renderOnGpu(mesh, fit, camera, light, options, job, resident);
+    if (!frame) return std::unexpected(frame.error());
+    const std::size_t pixels = static_cast<std::size_t>(camera.width) * camera.height;
+    RenderResult out;
+    out.rgba = cv::Mat(camera.height, camera.width, CV_32FC4);
+    out.modelled = cv::Mat(camera.height, camera.width, CV_8U);
+    if (auto st = frame->colour.download(0, pixels * 4 * sizeof(float), out.rgba.ptr<float>()); !st)
+        return std::unexpected(st.error());
+    std::vector<std::uint32_t> mask(pixels);
+    if (auto st = frame->modelled.download(0, pixels * sizeof(std::uint32_t), mask.data()); !st)
+        return std::unexpected(st.error());
+    std::transform(mask.begin(), mask.end(), out.modelled.ptr<std::uint8_t>(), [](std::uint32_t m) {
+        return static_cast<std::uint8_t>(m);
+    });
+    job.report(1.0, "rendering on the GPU");
+    return out;
+}
+
+Expected<GpuFrame> GpuRelightRenderer::renderOnGpu(const model::Mesh& mesh, const fit::FitResult& fit,
+                                                   const model::Camera& camera, const Eigen::Vector3d& light,
+                                                   const RenderOptions& options, const Job& job,
+                                                   const fit::ResidentFit* resident) {
     if (resident && (!resident->coefficients || !resident->degrees || !model::isPolynomial(fit.model)))
         return fail("internal: resident coefficients are the GPU fitter's, of a polynomial model");
     if (!resident && fit.vertexCount() != mesh.vertexCount()) return fail("internal: the fit is for another mesh");
@@ -52,8 +74,13 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
         shadowDepth = std::move(*none);
     }
     job.checkCancelled();
-    std::vector<float> undistorted;
-    for (const auto& p : raster::undistortedPixels(camera)) undistorted.insert(undistorted.end(), {p.x(), p.y()});
+    // The undistorted pixel positions only for a camera with distortion (the shader reads them only
+    // then): a viewer's pinhole camera skips a per-pixel OpenCV pass on every frame.
+    std::vector<float> undistorted{0.0f, 0.0f};
+    if (camera.hasDistortion()) {
+        undistorted.clear();
+        for (const auto& p : raster::undistortedPixels(camera)) undistorted.insert(undistorted.end(), {p.x(), p.y()});
+    }
     // The fit's coefficients, `floats` a vertex, and the states (or the resident ones).
     const int floats = resident ? resident->floatsPerVertex : info.floats();
     std::vector<float> coefficients;
@@ -114,20 +141,7 @@ Expected<RenderResult> GpuRelightRenderer::render(const model::Mesh& mesh, const
     modelled->bindStorage(9);
     learnedBuffer->bindStorage(10);
     m_shade.dispatch(pixels);
-
-    RenderResult out;
-    out.rgba = cv::Mat(camera.height, camera.width, CV_32FC4);
-    out.modelled = cv::Mat(camera.height, camera.width, CV_8U);
-    if (auto st = colour->download(0, pixels * 4 * sizeof(float), out.rgba.ptr<float>()); !st)
-        return std::unexpected(st.error());
-    std::vector<std::uint32_t> mask(pixels);
-    if (auto st = modelled->download(0, pixels * sizeof(std::uint32_t), mask.data()); !st)
-        return std::unexpected(st.error());
-    std::transform(mask.begin(), mask.end(), out.modelled.ptr<std::uint8_t>(), [](std::uint32_t m) {
-        return static_cast<std::uint8_t>(m);
-    });
-    job.report(1.0, "rendering on the GPU");
-    return out;
+    return GpuFrame{std::move(*colour), std::move(*modelled), camera.width, camera.height};
 }
 
 }  // namespace relume::render

@@ -17,6 +17,14 @@
 
 namespace relume::render {
 
+// A render left on the GPU (renderOnGpu): per pixel of the camera's image, row by row from the top,
+// linear RGB and alpha as four floats (`colour`), and 1 where the pixel's face is modelled
+// (`modelled`, one uint). A viewer draws `colour` without reading it back.
+struct GpuFrame {
+    gpu::Buffer colour{gpu::NoCreate}, modelled{gpu::NoCreate};
+    int width = 0, height = 0;
+};
+
 class GpuRelightRenderer {
 public:
     static Expected<GpuRelightRenderer> create(gpu::Context& context);
@@ -27,6 +35,10 @@ public:
     Expected<RenderResult> render(const model::Mesh& mesh, const fit::FitResult& fit, const model::Camera& camera,
                                   const Eigen::Vector3d& light, const RenderOptions& options = {},
                                   const Job& job = Job::quiet(), const fit::ResidentFit* resident = nullptr);
+    // The same render, left on the GPU (the viewer's path; render() reads it back).
+    Expected<GpuFrame> renderOnGpu(const model::Mesh& mesh, const fit::FitResult& fit, const model::Camera& camera,
+                                   const Eigen::Vector3d& light, const RenderOptions& options = {},
+                                   const Job& job = Job::quiet(), const fit::ResidentFit* resident = nullptr);
 
 private:
     GpuRelightRenderer(gpu::Context& context, raster::GpuRasterizer rasterizer, gpu::ComputeProgram shade)
