@@ -86,7 +86,7 @@ relume_module(synth
 
 relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp
-          pipeline/validation.cpp pipeline/rti_import.cpp pipeline/model_export.cpp pipeline/alignment.cpp pipeline/view_setup.cpp
+          pipeline/validation.cpp pipeline/rti_import.cpp pipeline/model_export.cpp pipeline/alignment.cpp pipeline/view_setup.cpp pipeline/project_repair.cpp
           pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
           pipeline/model_selection.cpp pipeline/events.cpp pipeline/snapshots.cpp pipeline/session_commit.cpp
           pipeline/session_edit.cpp pipeline/gpu_model.cpp pipeline/compute_engine.cpp

@@ -10,6 +10,7 @@
 #include "io/project_file.h"
 #include "model/light.h"
 #include "pipeline/commands.h"
+#include "pipeline/project_repair.h"
 #include "pipeline/rti_import.h"
 #include "pipeline/session.h"
 #include "pipeline/validation.h"
@@ -43,7 +44,10 @@ Engine::Engine(QObject* parent) : QObject(parent) {
 Engine::~Engine() {
     cancel();
     // The session goes on the worker: its lock, snapshots and GPU objects belong there.
-    QMetaObject::invokeMethod(m_worker, [this] { m_session.reset(); }, Qt::BlockingQueuedConnection);
+    QMetaObject::invokeMethod(m_worker, [this] {
+        m_session.reset();
+        m_computeContext.reset();  // after the session's GPU objects, on the thread it is current on
+    }, Qt::BlockingQueuedConnection);
     m_thread.quit();
     m_thread.wait();
 }
@@ -101,6 +105,22 @@ void Engine::post(const QString& what, std::function<Status(const Job&)> work, b
 
 void Engine::adopt(pipeline::Session session) {
     m_session = std::make_unique<pipeline::Session>(std::move(session));
+    if (m_computeOnGpu) {
+        if (!m_computeContext) {
+            auto made = gpu::createHeadlessContext();
+            if (made) m_computeContext = std::move(*made);
+            else emit notice(1, "no GPU to compute on (" + q(made.error().message) + "): the CPU computes");
+        }
+        if (m_computeContext) {
+            if (auto st = m_computeContext->makeCurrent(); !st) {
+                emit notice(1, "the GPU cannot be used (" + q(st.error().message) + "): the CPU computes");
+            } else if (auto used = m_session->useGpu(*m_computeContext); !used) {
+                emit notice(1, "the GPU cannot compute (" + q(used.error().message) + "): the CPU computes");
+            } else {
+                emit notice(0, "computing on the GPU: " + q(m_computeContext->info().describe()));
+            }
+        }
+    }
     auto board = m_session->snapshots();
     auto mesh = std::make_shared<const model::Mesh>(m_session->mesh());
     const QString folder = q(m_session->folder().string());
@@ -183,27 +203,50 @@ Status lightsFromSpheres(pipeline::Session& s, int view, const Job& job) {
 
 }  // namespace
 
+Status Engine::openOnWorker(const QString& folder, bool write, const Job& job) {
+    resetSession();
+    // Files the manifest names that are not in the folder: the GUI offers to locate them.
+    if (auto missing = pipeline::findMissingFiles(folder.toStdString()); missing && !missing->empty()) {
+        QStringList files;
+        for (const auto& f : missing->files) files << q(f);
+        emit missingFiles(folder, files, missing->mesh);
+    }
+    pipeline::OpenOptions options;
+    options.write = write;
+    options.readNewerSchema = !write;  // a look is always possible
+    options.command = "relume-studio";
+    options.events = forward(this);
+    auto s = pipeline::Session::open(folder.toStdString(), options);
+    // A folder the studio may not write, one another program is changing, or a project of a
+    // newer Relume: still worth a look, read-only.
+    const auto code = s ? ErrorCode::Other : s.error().code;
+    if (!s && write && (code == ErrorCode::ReadOnly || code == ErrorCode::Busy || code == ErrorCode::NewerSchema)) {
+        if (code != ErrorCode::NewerSchema) emit notice(1, q(s.error().message) + " — opened read-only for now");
+        options.write = false;
+        options.readNewerSchema = true;
+        s = pipeline::Session::open(folder.toStdString(), options);
+    }
+    if (!s) return failed(s.error());
+    adopt(std::move(*s));
+    return fitIfAny(*m_session, job);
+}
+
 void Engine::open(const QString& folder, bool write) {
-    post("open", [this, folder, write](const Job& job) -> Status {
-        resetSession();
-        pipeline::OpenOptions options;
-        options.write = write;
-        options.readNewerSchema = !write;  // a look is always possible
-        options.command = "relume-studio";
-        options.events = forward(this);
-        auto s = pipeline::Session::open(folder.toStdString(), options);
-        // A folder the studio may not write, one another program is changing, or a project of a
-        // newer Relume: still worth a look, read-only.
-        const auto code = s ? ErrorCode::Other : s.error().code;
-        if (!s && write && (code == ErrorCode::ReadOnly || code == ErrorCode::Busy || code == ErrorCode::NewerSchema)) {
-            if (code != ErrorCode::NewerSchema) emit notice(1, q(s.error().message) + " — opened read-only for now");
-            options.write = false;
-            options.readNewerSchema = true;
-            s = pipeline::Session::open(folder.toStdString(), options);
-        }
-        if (!s) return failed(s.error());
-        adopt(std::move(*s));
-        return fitIfAny(*m_session, job);
+    post("open", [this, folder, write](const Job& job) { return openOnWorker(folder, write, job); }, false);
+}
+
+void Engine::restoreMissingFiles(const QString& folder, const QString& searchFolder) {
+    post("restore files", [this, folder, searchFolder](const Job& job) -> Status {
+        resetSession();  // the project's lock is the restore's while it copies
+        auto report = pipeline::restoreMissingFiles(folder.toStdString(), searchFolder.toStdString());
+        if (!report) return failed(report.error());
+        for (const auto& n : report->notes) emit notice(1, q(n));
+        emit notice(report->stillMissing.empty() ? 0 : 1,
+                    QString("restored %1 file(s) from %2%3").arg(report->restored.size()).arg(searchFolder)
+                        .arg(report->stillMissing.empty() ? QString()
+                                                          : QString("; still missing: %1").arg(q(report->stillMissing.front()) +
+                                                                (report->stillMissing.size() > 1 ? " …" : ""))));
+        return openOnWorker(folder, true, job);
     }, false);
 }
 
@@ -481,6 +524,18 @@ void Engine::computeGaps(int view) {
         emit gapsReady(std::move(gaps));
         return {};
     });
+}
+
+void Engine::setComputeOnGpu(bool gpu) {
+    post("device", [this, gpu](const Job& job) -> Status {
+        if (m_computeOnGpu == gpu) return {};
+        m_computeOnGpu = gpu;
+        if (!m_session) return {};
+        // The session's stages are built for one device: the project is opened again.
+        const QString folder = q(m_session->folder().string());
+        const bool write = m_session->writable();
+        return openOnWorker(folder, write, job);
+    }, false);
 }
 
 void Engine::run(const QString& what, std::function<Status(pipeline::Session&)> work) {

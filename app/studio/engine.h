@@ -19,6 +19,7 @@
 #include <optional>
 #include <vector>
 
+#include "gpu/context.h"
 #include "model/project.h"
 #include "pipeline/events.h"
 #include "pipeline/model_export.h"
@@ -67,6 +68,9 @@ public:
 
     // ---- Work, queued on the worker (GUI thread) ----
     void open(const QString& folder, bool write = true);
+    // Copies the project's missing files back from `searchFolder` (pipeline/project_repair.h),
+    // then opens the project again.
+    void restoreMissingFiles(const QString& folder, const QString& searchFolder);
     void create(const NewProjectRequest& request);
     void close();
     // Adds the photos as one command, their lights from `lpFile` when given (else from the view's
@@ -90,6 +94,10 @@ public:
     void suggest(int view, const QString& candidatesLp = {});
     void validate();
     void computeGaps(int view);
+    // Where the engine computes (projection, moments, fit): the GPU through a headless EGL context
+    // of the worker's own, or the CPU. Applies from the next open (an open project is opened
+    // again). Without a usable GPU the CPU computes, with a notice.
+    void setComputeOnGpu(bool gpu);
     // Runs `work` on the worker with the session (tests, and reads the GUI needs once).
     void run(const QString& what, std::function<Status(pipeline::Session&)> work);
 
@@ -126,6 +134,9 @@ signals:
     void validationReady(const QVector<relume::studio::ControlFigure>& photos, double meanPsnrSrgb);
     void gapsReady(std::shared_ptr<const relume::studio::VertexGaps> gaps);
     void exported(const QString& path);
+    // Opening found files the manifest names missing from the folder (the mesh among them: the
+    // open will fail until it is back). Emitted on the worker.
+    void missingFiles(const QString& folder, const QStringList& files, bool meshMissing);
 
 private:
     // Queues `work` on the worker; it runs with the open session (fails when none is open).
@@ -133,6 +144,7 @@ private:
     void post(const QString& what, std::function<Status(const Job&)> work, bool needsSession = true);
     // A user's command (one journal entry), then the model again.
     void runCommand(const QString& what, std::shared_ptr<pipeline::Command> command);
+    Status openOnWorker(const QString& folder, bool write, const Job& job);
     Status refitAfterAdding(pipeline::Session& s, const std::vector<int>& ids, const Job& job);
     void adopt(pipeline::Session session);
     // Closes the session on the worker and tells the GUI side (the board gone, closed()).
@@ -143,6 +155,8 @@ private:
     QThread m_thread;
     QObject* m_worker = nullptr;  // lives on m_thread; queued work runs in its event loop
     std::unique_ptr<pipeline::Session> m_session;  // the worker's alone
+    std::unique_ptr<gpu::Context> m_computeContext;  // the worker's, current there; outlives m_session
+    bool m_computeOnGpu = false;                     // the worker's
     std::atomic<int> m_pending{0};
     std::atomic<bool> m_cancel{false};
     std::atomic<std::uint64_t> m_generation{0};  // cancel() counts up: work posted before it is dropped

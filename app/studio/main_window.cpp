@@ -31,6 +31,7 @@
 #include <QUndoView>
 #include <QVBoxLayout>
 #include <cstdio>
+#include <utility>
 #include <opencv2/imgproc.hpp>
 
 #include "help.h"
@@ -178,6 +179,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), m_engine(new Engi
             }
     });
     connect(m_engine, &Engine::exported, this, [this](const QString& path) { addNotice(0, "exported " + path); });
+    connect(m_engine, &Engine::missingFiles, this, &MainWindow::offerToLocate);
     connect(m_viewport, &Viewport::frameDrawn, this, [this](double ms) {
         m_frameLabel->setText(QString("%1 ms/frame (%2)").arg(ms, 0, 'f', 1).arg(m_viewport->renderer()));
     });
@@ -195,6 +197,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), m_engine(new Engi
     restoreGeometry(settings.value("window/geometry").toByteArray());
     restoreState(settings.value("window/state").toByteArray());
     m_viewport->setCpuOnly(settings.value("device/viewport", "gpu").toString() == "cpu");
+    m_engine->setComputeOnGpu(settings.value("device/compute", "cpu").toString() == "gpu");
     for (auto* a : m_needProject) a->setEnabled(false);
 }
 
@@ -269,6 +272,7 @@ void MainWindow::buildDocks() {
             m_viewport->setLight(l, p->project.views[static_cast<std::size_t>(currentView())].camera);
     });
     // The calibration dock works on the view of the photo it shows.
+    connect(m_light->dial(), &LightDial::dragging, m_viewport, &Viewport::setInteracting);
     connect(m_calibration, &CalibrationPanel::findSpheresRequested, this,
             [this] { m_engine->findSpheres(calibrationView(), m_calibrationPhoto); });
     connect(m_calibration, &CalibrationPanel::alignRequested, this,
@@ -350,6 +354,15 @@ void MainWindow::buildMenus() {
         action(view, modeTitle(m), QKeySequence(QString("Ctrl+%1").arg(i + 1)), [this, m] { setMode(m); }, false);
     }
     view->addSeparator();
+    QAction* gpuCompute = view->addAction("Compute on the &GPU");
+    gpuCompute->setObjectName("computeOnGpu");
+    gpuCompute->setCheckable(true);
+    gpuCompute->setToolTip("Projection, moments and fit on the GPU (a headless context of the engine's); the project is opened again");
+    gpuCompute->setChecked(QSettings().value("device/compute", "cpu").toString() == "gpu");
+    connect(gpuCompute, &QAction::toggled, this, [this](bool on) {
+        QSettings().setValue("device/compute", on ? "gpu" : "cpu");
+        m_engine->setComputeOnGpu(on);
+    });
     QAction* cpu = view->addAction("Draw with the &CPU renderer");
     cpu->setCheckable(true);
     cpu->setChecked(QSettings().value("device/viewport", "gpu").toString() == "cpu");
@@ -526,7 +539,9 @@ void MainWindow::onFinished(const QString& what, bool ok, const QString& message
         addNotice(2, what + ": " + message);
         // A project that did not open is worth a window of its own; not a cancellation, and never
         // one that blocks (the queue goes on behind it).
-        if ((what == "open" || what == "new project" || what == "import RTI") && !message.startsWith("cancelled")) {
+        // (A project without its mesh has its own window already: the offer to locate it.)
+        const bool offered = std::exchange(m_missingOffered, false) && what == "open";
+        if ((what == "open" || what == "new project" || what == "import RTI") && !message.startsWith("cancelled") && !offered) {
             auto* box = new QMessageBox(QMessageBox::Warning, "Relume Studio", message, QMessageBox::Ok, this);
             box->setObjectName("openFailed");
             box->setAttribute(Qt::WA_DeleteOnClose);
@@ -622,6 +637,30 @@ void MainWindow::importRtiDialog() {
 void MainWindow::importLightsDialog() {
     const QString lp = QFileDialog::getOpenFileName(this, "Lights of the view's photos", {}, "Light positions (*.lp)");
     if (!lp.isEmpty()) m_engine->importLights(currentView(), lp);
+}
+
+void MainWindow::offerToLocate(const QString& folder, const QStringList& files, bool meshMissing) {
+    const QString what = meshMissing ? "its mesh" + QString(files.size() > 1 ? QString(" and %1 other file(s)").arg(files.size() - 1) : "")
+                                     : QString("%1 file(s)").arg(files.size());
+    addNotice(1, QString("%1 is missing %2 (%3%4): locate the folder that holds them (the project is not changed until "
+                         "then%5)")
+                     .arg(folder, what, files.front(), files.size() > 1 ? ", …" : "",
+                          meshMissing ? "; without its mesh it cannot open" : "; the photos missing are left out of the fit"));
+    auto* box = new QMessageBox(QMessageBox::Warning, "Relume Studio",
+                                QString("%1 is missing %2, for example %3.").arg(QFileInfo(folder).fileName(), what, files.front()),
+                                QMessageBox::NoButton, this);
+    box->setObjectName("locateFiles");
+    box->setInformativeText("If the files were moved, point at the folder that holds them: they are copied back into the project.");
+    QPushButton* locate = box->addButton("Locate…", QMessageBox::AcceptRole);
+    box->addButton("Not now", QMessageBox::RejectRole);
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    connect(box, &QMessageBox::buttonClicked, this, [this, locate, folder](QAbstractButton* clicked) {
+        if (clicked != locate) return;
+        const QString search = QFileDialog::getExistingDirectory(this, "The folder that holds the missing files");
+        if (!search.isEmpty()) m_engine->restoreMissingFiles(folder, search);
+    });
+    m_missingOffered = meshMissing;
+    box->open();
 }
 
 void MainWindow::suggestAmongCandidates() {

@@ -83,6 +83,7 @@ private:
     void importLightsDialog();
     void importCameraDialog();
     void suggestAmongCandidates();
+    void offerToLocate(const QString& folder, const QStringList& files, bool meshMissing);
     void exportDialog(bool gltf);
     void setLightDialog(int photo);
     std::filesystem::path viewPhotoPath(int view) const;  // the view's first photo; empty: none
@@ -107,6 +108,7 @@ private:
     int m_calibrationPhoto = -1, m_calibrationView = -1;
     QImage m_calibrationImage;
     bool m_suggestPending = false;
+    bool m_missingOffered = false;  // the mesh was missing: the open's failure needs no second window
 };
 
 }  // namespace relume::studio

@@ -425,6 +425,65 @@ TEST(StudioBadInput, AFailingCommandNamesThePhotoAndANewerProjectOpensReadOnly) 
     EXPECT_EQ(test::readText(project / "project.json"), manifest);
 }
 
+TEST(StudioBadInput, AProjectWhoseMeshAndPhotosWereMovedOffersToLocateThemAndCopiesThemBack) {
+    test::TempDir dir("relume-studio-moved");
+    const fs::path project = cliProject(dir, 4);
+    fs::create_directories(dir / "moved");
+    fs::rename(project / "photos", dir / "moved/photos");
+    fs::rename(project / "mesh", dir / "moved/mesh");
+    const std::string manifest = test::readText(project / "project.json");
+    MainWindow window;
+    window.show();
+    QStringList missing;
+    bool meshMissing = false;
+    QObject::connect(&window.engine(), &studio::Engine::missingFiles, &window,
+                     [&](const QString&, const QStringList& files, bool mesh) { missing = files; meshMissing = mesh; });
+    window.openProject(QString::fromStdString(project.string()));
+    const auto opened = test::waitIdle(window.engine());
+    EXPECT_FALSE(opened.ok) << "a project without its mesh cannot open";
+    EXPECT_TRUE(meshMissing);
+    EXPECT_EQ(missing.size(), 1 + 4 + 3);  // the mesh, the fit photos and the control photos
+    EXPECT_TRUE(window.findChild<QWidget*>("locateFiles")) << "the dialog offering to locate them";
+    EXPECT_NE(window.notices()->toPlainText().indexOf("is missing its mesh"), -1);
+    EXPECT_EQ(test::readText(project / "project.json"), manifest);
+    // Pointed at the folder they went to: copied back, the project opens and fits.
+    window.engine().restoreMissingFiles(QString::fromStdString(project.string()),
+                                        QString::fromStdString((dir / "moved").string()));
+    const auto restored = test::waitIdle(window.engine());
+    ASSERT_TRUE(restored.ok) << restored.message.toStdString();
+    EXPECT_TRUE(window.engine().hasProject());
+    EXPECT_TRUE(window.engine().board()->model());
+    EXPECT_NE(window.notices()->toPlainText().indexOf("restored 8 file(s)"), -1) << window.notices()->toPlainText().toStdString();
+    EXPECT_EQ(projectOf(window)->project.photos.size(), 7u);
+    for (const auto& p : projectOf(window)->project.photos) EXPECT_EQ(p.status != model::PhotoStatus::Failed, true) << p.file;
+}
+
+TEST(StudioApp, TheEngineComputesOnTheGpuWhenAskedAndFitsAsTheCpuDoes) {
+    test::TempDir dir("relume-studio-device");
+    const fs::path project = cliProject(dir, 8);
+    std::size_t cpuFitted = 0;
+    {
+        MainWindow window;
+        window.openProject(QString::fromStdString(project.string()));
+        ASSERT_TRUE(test::waitIdle(window.engine()).ok);
+        cpuFitted = window.engine().board()->model()->fit.count(fit::VertexState::Fitted);
+    }
+    fs::remove_all(project / "cache");
+    MainWindow window;
+    window.engine().setComputeOnGpu(true);
+    window.openProject(QString::fromStdString(project.string()));
+    ASSERT_TRUE(test::waitIdle(window.engine()).ok);
+    EXPECT_NE(window.notices()->toPlainText().indexOf("computing on the GPU"), -1) << window.notices()->toPlainText().toStdString();
+    ASSERT_TRUE(window.engine().board()->model());
+    const std::size_t gpuFitted = window.engine().board()->model()->fit.count(fit::VertexState::Fitted);
+    EXPECT_GT(gpuFitted, 0u);
+    EXPECT_NEAR(double(gpuFitted), double(cpuFitted), 0.01 * cpuFitted);
+    // Back to the CPU: the project is opened again and fits.
+    window.engine().setComputeOnGpu(false);
+    ASSERT_TRUE(test::waitIdle(window.engine()).ok);
+    EXPECT_TRUE(window.engine().board()->model());
+}
+
 TEST(StudioApp, RecentProjectsAndLayoutAreRemembered) {
     test::TempDir dir("relume-studio-settings");
     const fs::path project = cliProject(dir, 2);
@@ -446,9 +505,12 @@ TEST(StudioApp, RecentProjectsAndLayoutAreRemembered) {
 int main(int argc, char** argv) {
     relume::studio::prepareApplication();
     QApplication app(argc, argv);
-    // The tests' settings apart from the user's.
+    // The tests' settings apart from the user's, and from the other test processes ctest runs at
+    // the same time: a folder of this process's own.
     QApplication::setOrganizationName("Relume-tests");
     QApplication::setApplicationName("Relume Studio tests");
+    static relume::test::TempDir settings("relume-studio-settings");
+    QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, QString::fromStdString(settings.path().string()));
     QSettings().clear();
     relume::studio::initResources();
     ::testing::InitGoogleTest(&argc, argv);

@@ -5,8 +5,9 @@
 //     as the studio adds a dropped photo (one command), its light found on the chrome sphere, its
 //     samples projected, the model refitted, and the viewport's next relit frame drawn; counters
 //     give each stage's share of the wall time, from the engine's progress stages.
-//   viewport_frame/<vertices>: one relit frame of the viewport at the view's size (the GPU
-//     renderer's compute passes, the shadow map, the draw and the read back that grab() does).
+//   viewport_frame/<vertices>/<dragging>: one relit frame of the viewport at the view's size (the
+//     GPU renderer's compute passes, the shadow map, the draw and the read back that grab() does);
+//     dragging 1: the lighter frames drawn while the user drags (half resolution and shadow map).
 #include <benchmark/benchmark.h>
 
 #include <QApplication>
@@ -167,8 +168,10 @@ void photoAddedToViewport(benchmark::State& state) {
 
 void viewportFrame(benchmark::State& state) {
     const int vertices = static_cast<int>(state.range(0));
+    const bool dragging = state.range(1) != 0;
     const Workload w = makeWorkload(vertices, kStartPhotos);
     Studio s(w, kStartPhotos);
+    s.viewport.setInteracting(dragging);
     double angle = 0;
     for (auto _ : state) {
         angle += 0.3;  // a new light each frame, as while dragging the dial
@@ -179,14 +182,14 @@ void viewportFrame(benchmark::State& state) {
     state.counters["vertices"] = static_cast<double>(s.engine.mesh()->vertexCount());
     state.counters["paint_ms"] = s.viewport.lastFrameMs();
     state.SetLabel(s.viewport.renderer().toStdString() + " renderer, " + std::to_string(kWidth) + "×" +
-                   std::to_string(kHeight));
+                   std::to_string(kHeight) + (dragging ? ", dragging (half resolution)" : ", full frame"));
     fs::remove_all(w.folder);
 }
 
 }  // namespace
 
 BENCHMARK(photoAddedToViewport)->Arg(300000)->Iterations(4)->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(viewportFrame)->Arg(200000)->Iterations(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(viewportFrame)->Args({200000, 0})->Args({200000, 1})->Iterations(10)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
     studio::prepareApplication();

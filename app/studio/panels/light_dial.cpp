@@ -99,7 +99,14 @@ void LightDial::paintEvent(QPaintEvent*) {
     p.drawEllipse(toWidget(m_render), 7, 7);
 }
 
-void LightDial::mousePressEvent(QMouseEvent* e) { mouseMoveEvent(e); }
+void LightDial::mousePressEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton) emit dragging(true);
+    mouseMoveEvent(e);
+}
+
+void LightDial::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton) emit dragging(false);
+}
 
 void LightDial::mouseMoveEvent(QMouseEvent* e) {
     if (!(e->buttons() & Qt::LeftButton)) return;

@@ -36,11 +36,13 @@ public:
 
 signals:
     void renderLightChanged(const Eigen::Vector3d& lightLp);
+    void dragging(bool active);  // the render light is being dragged (the viewport draws lighter frames)
 
 protected:
     void paintEvent(QPaintEvent*) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
+    void mouseReleaseEvent(QMouseEvent* e) override;
 
 private:
     double radius() const;

@@ -185,6 +185,12 @@ void Viewport::setErrorMap(const QImage& map) {
     update();
 }
 
+void Viewport::setInteracting(bool interacting) {
+    if (m_interacting == interacting) return;
+    m_interacting = interacting;
+    invalidate();
+}
+
 void Viewport::invalidate() {
     m_frameDirty = true;
     update();
@@ -226,12 +232,13 @@ void Viewport::paintGL() {
 
 void Viewport::paintRelitGpu() {
     const model::Camera& cam = camera();
-    if (m_frameDirty || !m_frame || m_frame->width != cam.width || m_frame->height != cam.height) {
+    const model::Camera renderCamera = m_interacting ? cam.scaled(0.5) : cam;
+    if (m_frameDirty || !m_frame || m_frame->width != renderCamera.width || m_frame->height != renderCamera.height) {
         render::RenderOptions options;
         options.ambient = m_settings.ambient;
         options.shadows = m_settings.shadows;
-        options.shadowMapSize = m_settings.shadowMapSize;
-        auto frame = m_renderer->renderOnGpu(*m_mesh, m_model->fit, cam, lightWorld(), options);
+        options.shadowMapSize = m_interacting ? std::max(256, m_settings.shadowMapSize / 2) : m_settings.shadowMapSize;
+        auto frame = m_renderer->renderOnGpu(*m_mesh, m_model->fit, renderCamera, lightWorld(), options);
         makeCurrent();  // the renderer made the widget's context current too; the FBO binding is ours
         if (!frame) {
             emit notice(1, "the GPU render failed (" + QString::fromStdString(frame.error().message) +
@@ -250,6 +257,7 @@ void Viewport::paintRelitGpu() {
     glDisable(GL_BLEND);
     m_relitProgram->bind();
     glUniform2i(m_relitProgram->uniformLocation("uSize"), cam.width, cam.height);
+    glUniform2i(m_relitProgram->uniformLocation("uFrameSize"), m_frame->width, m_frame->height);
     m_relitProgram->setUniformValue("uBackground", kBackground[0], kBackground[1], kBackground[2]);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, m_frame->colour.id());
     glBindVertexArray(m_emptyVao);
@@ -349,7 +357,12 @@ void Viewport::paintCpu() {
     }
 }
 
-void Viewport::mousePressEvent(QMouseEvent* e) { m_lastMouse = e->position().toPoint(); }
+void Viewport::mousePressEvent(QMouseEvent* e) {
+    m_lastMouse = e->position().toPoint();
+    setInteracting(true);
+}
+
+void Viewport::mouseReleaseEvent(QMouseEvent*) { setInteracting(false); }
 
 void Viewport::mouseMoveEvent(QMouseEvent* e) {
     const QPoint p = e->position().toPoint();
@@ -367,7 +380,7 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
     invalidate();
 }
 
-void Viewport::wheelEvent(QWheelEvent* e) {
+void Viewport::wheelEvent(QWheelEvent* e) {  // one step at a time: full frames
     m_orbit.zoom(std::pow(0.999, e->angleDelta().y()));
     m_snapped = false;
     emit cameraMoved();

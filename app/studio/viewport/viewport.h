@@ -50,6 +50,9 @@ public:
     void setPhotoOpacity(double opacity);
     // The control-photo error map shown in the error mode (null: none measured yet).
     void setErrorMap(const QImage& map);
+    // While the user drags (the light, the camera), relit frames are drawn at half the resolution
+    // with a half-size shadow map, to keep up with the mouse; the full frame follows on release.
+    void setInteracting(bool interacting);
     // Forces the CPU renderer (the fallback), as without a 4.3 context.
     void setCpuOnly(bool cpu);
 
@@ -72,6 +75,7 @@ protected:
     void resizeGL(int width, int height) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
+    void mouseReleaseEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
 
 private:
@@ -103,7 +107,7 @@ private:
     std::unique_ptr<WidgetGlContext> m_gpuContext;
     std::optional<render::GpuRelightRenderer> m_renderer;
     std::optional<render::GpuFrame> m_frame;
-    bool m_frameDirty = true, m_coloursDirty = true;
+    bool m_frameDirty = true, m_coloursDirty = true, m_interacting = false;
     // Made in initializeGL, gone in releaseGl (a widget can be given a new context: a new window).
     std::unique_ptr<QOpenGLShaderProgram> m_relitProgram, m_colourProgram, m_photoProgram;
     bool m_shadersOk = false;
