@@ -34,12 +34,15 @@ namespace {
 constexpr int kWidth = 1600, kHeight = 1200;  // 1.9 MP photos
 constexpr int kStartPhotos = 6;               // in the project before the timed photos
 
+// Runs the event loop until `done`, sleeping a millisecond between passes: a busy loop here
+// would take one of the two cores from the engine and the renderer it measures.
 bool spinUntil(const std::function<bool()>& done, double seconds = 600) {
     QElapsedTimer t;
     t.start();
     while (!done()) {
         if (t.elapsed() > seconds * 1000) return false;
         QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+        QThread::msleep(1);
     }
     return true;
 }
@@ -100,8 +103,6 @@ struct Studio {
         viewport.setModel(engine.board()->model());
         viewport.snapToView(camera, {});
         viewport.setLight(Eigen::Vector3d(0.3, 0.4, 0.87).normalized(), camera);
-        QObject::connect(&engine, &studio::Engine::modelChanged, &viewport,
-                         [this] { viewport.setModel(engine.board()->model()); });
     }
 };
 
@@ -139,7 +140,9 @@ void photoAddedToViewport(benchmark::State& state) {
             currentSince = now;
         });
         double modelAt = -1, drawnAt = -1;
+        // The new model to the viewport here, as the main window does: its next frame is the one timed.
         const auto onModel = QObject::connect(&s.engine, &studio::Engine::modelChanged, &s.viewport, [&] {
+            s.viewport.setModel(s.engine.board()->model());
             modelAt = clock.nsecsElapsed() / 1e6;
             if (!current.isEmpty()) totals[stageGroup(current)] += modelAt - currentSince;
             current.clear();
@@ -148,9 +151,18 @@ void photoAddedToViewport(benchmark::State& state) {
         const auto onFrame = QObject::connect(&s.viewport, &studio::Viewport::frameDrawn, [&](double) {
             if (modelAt >= 0 && drawnAt < 0) drawnAt = clock.nsecsElapsed() / 1e6;
         });
+        bool failed = false;
+        const auto onFinished = QObject::connect(&s.engine, &studio::Engine::finished, &s.viewport,
+                                                 [&](const QString& what, bool ok, const QString& message) {
+            if (ok || what != "add photos") return;
+            state.SkipWithError(("adding a photo failed: " + message.toStdString()).c_str());
+            failed = true;
+        });
         clock.start();
         s.engine.addPhotos(0, {QString::fromStdString(w.photos[next++].string())});
-        spinUntil([&] { return drawnAt >= 0; });
+        if (!spinUntil([&] { return drawnAt >= 0 || failed; }, 60)) state.SkipWithError("no new frame within 60 s");
+        QObject::disconnect(onFinished);
+        if (failed || drawnAt < 0) break;
         // The frame is drawn when the GPU has finished it: grab() waits for it.
         (void)s.viewport.grabFramebuffer();
         const double end = clock.nsecsElapsed() / 1e6;
