@@ -6,14 +6,21 @@
 
 namespace relume::calib::detail {
 
-cv::Mat luminance(const cv::Mat& photo) {
+namespace {
+
+// The photo as floats in [0, 1] (8- and 16-bit scaled, floats as they are).
+cv::Mat unitFloat(const cv::Mat& photo) {
+    if (photo.depth() == CV_32F) return photo;
     cv::Mat f;
-    if (photo.depth() == CV_32F) {
-        f = photo;
-    } else {
-        const double scale = photo.depth() == CV_8U ? 1.0 / 255 : photo.depth() == CV_16U ? 1.0 / 65535 : 1.0;
-        photo.convertTo(f, CV_32F, scale);
-    }
+    const double scale = photo.depth() == CV_8U ? 1.0 / 255 : photo.depth() == CV_16U ? 1.0 / 65535 : 1.0;
+    photo.convertTo(f, CV_32F, scale);
+    return f;
+}
+
+}  // namespace
+
+cv::Mat luminance(const cv::Mat& photo) {
+    const cv::Mat f = unitFloat(photo);
     cv::Mat y;
     if (f.channels() == 1) {
         y = f.clone();
@@ -27,13 +34,7 @@ cv::Mat luminance(const cv::Mat& photo) {
 
 cv::Mat brightness(const cv::Mat& photo) {
     if (photo.channels() == 1) return luminance(photo);
-    cv::Mat f;
-    if (photo.depth() == CV_32F) {
-        f = photo;
-    } else {
-        const double scale = photo.depth() == CV_8U ? 1.0 / 255 : photo.depth() == CV_16U ? 1.0 / 65535 : 1.0;
-        photo.convertTo(f, CV_32F, scale);
-    }
+    const cv::Mat f = unitFloat(photo);
     std::vector<cv::Mat> channels;
     cv::split(f, channels);
     cv::Mat v = cv::max(channels[0], channels[1]);

@@ -26,6 +26,7 @@
 #include "e2e/cli_run.h"
 #include "engine.h"
 #include "io/journal.h"
+#include "io/lp_file.h"
 #include "main_window.h"
 #include "new_project_wizard.h"
 #include "panels/light_dial.h"
@@ -168,8 +169,18 @@ TEST(StudioApp, ScriptedCaptureFromNewProjectToExport) {
     auto model = window.engine().board()->model();
     ASSERT_TRUE(model);
     EXPECT_GT(model->fit.count(fit::VertexState::Fitted), model->fit.vertexCount() / 3);
+    // The lights found on the sphere against the acquisition's true ones (its .lp).
+    auto truth = io::readLp(a.lights);
+    ASSERT_TRUE(truth) << truth.error().message;
     int lit = 0;
-    for (const auto& p : projectOf(window)->project.photos) lit += p.lightLp && p.lightStatus == model::LightStatus::Ok;
+    for (const auto& p : projectOf(window)->project.photos) {
+        if (!p.lightLp || p.lightStatus != model::LightStatus::Ok) continue;
+        ++lit;
+        const io::LpEntry* e = truth->find(p.originalName);
+        ASSERT_TRUE(e) << p.originalName;
+        EXPECT_LT(std::acos(std::clamp(p.lightLp->normalized().dot(e->light.normalized()), -1.0, 1.0)) * 180 / 3.14159265358979323846, 3.0)
+            << p.originalName;
+    }
     EXPECT_GE(lit, 8) << "lights found on the sphere";
     ASSERT_TRUE(test::waitFor([&] { return window.photos()->count() == static_cast<int>(photos.size()); }));
 
@@ -197,6 +208,9 @@ TEST(StudioApp, ScriptedCaptureFromNewProjectToExport) {
         EXPECT_EQ(window.viewport()->mode(), m);
     }
     EXPECT_NE(frames[0], frames[5]) << "relit vs normals";
+    window.setMode(DisplayMode::Relit);
+    test::waitIdle(window.engine());
+    window.grab().save(QString::fromStdString((test::artefactFolder() / "studio_window.png").string()));
     window.setMode(DisplayMode::Relit);
 
     // A photo's role changed from its context menu, undone and redone.

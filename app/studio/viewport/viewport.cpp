@@ -225,6 +225,7 @@ void Viewport::paintGL() {
         else if (haveModel() && m_mode == DisplayMode::ControlError) paintRelitGpu();
         if (m_snapped && m_mode == DisplayMode::ControlError && !m_errorMap.isNull()) paintPhoto(m_errorMap, 1.0);
         else if (m_snapped && m_photoOpacity > 0 && !m_photo.isNull()) paintPhoto(m_photo, m_photoOpacity);
+        glFinish();  // the time shown is the frame's, not the time to queue it (it is waited for anyway)
     }
     m_lastFrameMs = static_cast<double>(timer.nsecsElapsed()) / 1e6;
     emit frameDrawn(m_lastFrameMs);
