@@ -84,14 +84,24 @@ relume_module(synth
   DEPS relume::raster relume::io relume::model relume::calib opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
+# Tethered capture: cameras through libgphoto2 on one camera thread, downloads staged into the
+# project, a watch folder, and each shot's way through the pipeline (docs/capture.md).
+relume_module(capture
+  SOURCES capture/camera.cpp capture/gphoto_camera.cpp capture/staging.cpp capture/tether.cpp
+          capture/camera_thread.cpp capture/watch_folder.cpp
+  DEPS relume::io
+  PRIVATE_DEPS PkgConfig::GPHOTO2)
+
 relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp
           pipeline/validation.cpp pipeline/rti_import.cpp pipeline/model_export.cpp pipeline/alignment.cpp pipeline/view_setup.cpp pipeline/project_repair.cpp
           pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
           pipeline/model_selection.cpp pipeline/events.cpp pipeline/snapshots.cpp pipeline/session_commit.cpp
-          pipeline/session_edit.cpp pipeline/gpu_model.cpp pipeline/compute_engine.cpp
+          pipeline/session_edit.cpp pipeline/session_capture.cpp pipeline/shot_processor.cpp pipeline/capture_run.cpp
+          pipeline/gpu_model.cpp pipeline/compute_engine.cpp
           pipeline/commands.cpp
-  DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::io)
+  DEPS relume::render relume::suggest relume::fit relume::samples relume::calib relume::align relume::relief relume::io
+       relume::capture)
 
 # What `relume bench`, `relume demo` and the tests need and the product does not: experiments,
 # protocols, plots, the demo, dataset readers, synthetic scenes. Only app/cli and tests link it.

@@ -6,8 +6,13 @@ set -u
 root="$(cd "$(dirname "$0")/.." && pwd)"
 status=0
 
-if grep -rnE '#include *[<"](Q[A-Za-z]|gphoto2)' "$root/lib"; then
-    echo "lib/ must not include Qt or gphoto2 headers (the lines above)"
+if grep -rnE '#include *[<"]Q[A-Za-z]' "$root/lib"; then
+    echo "lib/ must not include Qt headers (the lines above)"
+    status=1
+fi
+# gphoto2 only in the capture module, behind its Camera interface.
+if grep -rnE '#include *[<"]gphoto2' "$root/lib" "$root/app" | grep -vE '^[^:]*/lib/capture/[a-z_]+\.cpp:'; then
+    echo "gphoto2 headers belong in lib/capture/*.cpp only (the lines above)"
     status=1
 fi
 # GL only where GPU work lives: the gpu module and the gpu_*.cpp twins of other modules; no
@@ -32,8 +37,9 @@ declare -A allowed=(
     [suggest]="base model io raster samples gpu"
     [render]="base model io raster samples fit gpu"
     [synth]="base model io raster samples calib gpu"
-    [pipeline]="base model io raster samples fit render relief calib align gpu suggest"
-    [lab]="base model io raster samples fit render relief synth calib align gpu suggest pipeline"
+    [capture]="base model io"
+    [pipeline]="base model io raster samples fit render relief calib align gpu suggest capture"
+    [lab]="base model io raster samples fit render relief synth calib align gpu suggest capture pipeline"
 )
 for module in "${!allowed[@]}"; do
     for used in $(grep -rhoE '#include "[a-z_]+/' "$root/lib/$module" | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do
@@ -68,7 +74,7 @@ fi
 # GPU context it wraps; never the stages themselves (fitting, sampling, calibration ...). Its
 # benchmark may build synthetic scenes.
 for used in $(grep -rhoE '#include "[a-z_]+/' "$root/app/studio" --exclude-dir=bench | sed -E 's/#include "([a-z_]+)\//\1/' | sort -u); do
-    case " base model io gpu render pipeline viewport panels " in
+    case " base model io gpu render pipeline capture viewport panels " in
         *" $used "*) ;;
         *) echo "app/studio includes lib/$used: the studio reaches the engine through lib/pipeline only:"
            grep -rn "#include \"$used/" "$root/app/studio" --exclude-dir=bench

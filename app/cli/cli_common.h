@@ -73,6 +73,8 @@ void addFitCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addHistoryCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addLightCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addCameraCommands(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+// `camera list`, `camera config` (on the camera command) and `capture` (on the app).
+void addTetherCommands(CLI::App& camera, CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addAlignCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addColorCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addSuggestCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);

@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "cmd_bench_align.h"
+#include "cmd_bench_capture.h"
 #include "cmd_bench_guide.h"
 #include "cmd_bench_rti.h"
 #include "cmd_bench_scale.h"
@@ -33,6 +34,7 @@ struct BenchArgs {
     std::vector<std::string> items;
     int maxPhotos = 0;
     std::string lamp;  // guide: dome, hand, or both (empty)
+    std::string raw;   // capture: a camera RAW file
 };
 
 json experimentJson(const lab::ExperimentResult& r) {
@@ -204,6 +206,12 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!r) return std::unexpected(r.error());
         result[a.only] = *r;
     }
+    if (a.only == "capture") {  // a tethered shot's way, stage by stage: only when asked for
+        if (!a.json) std::cout << "== capture (a shot on disk to the updated render; the camera's download) ==\n";
+        auto capture = runCaptureBench({a.quick, a.json, a.raw, a.work.empty() ? fs::temp_directory_path() : fs::path(a.work)}, g);
+        if (!capture) return std::unexpected(capture.error());
+        result["capture"] = *capture;
+    }
     if (a.only == "scale")  // the GPU out of core: minutes and many GB, only when asked for
         if (auto st = runScale(a, g, result); !st) return st;
     if (a.only == "rti") {  // minutes of work: only when asked for
@@ -230,8 +238,11 @@ void addBenchCommand(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                                         "propagation (fits without and with sample propagation: minutes), or rti\n"
                                         "(every model on the real RTI sets, RTI protocol: minutes), or scale (the GPU\n"
                                         "engine out of core: 10M vertices × 200 photos on the GPU and the CPU, ~16 GB),\n"
-                                        "or gpu (the GPU engine's figures in one run: speed, then scale, on the GPU)")
-        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti", "scale", "gpu"}));
+                                        "or gpu (the GPU engine's figures in one run: speed, then scale, on the GPU),\n"
+                                        "or capture (a shot on disk to the updated render at 1M vertices, 24 MP JPEG and\n"
+                                        "--raw; the connected camera's download rate: scripts/bench-capture)")
+        ->check(CLI::IsMember({"accuracy", "speed", "align", "guide", "propagation", "rti", "scale", "gpu", "capture"}));
+    c->add_option("--raw", args->raw, "capture: a camera RAW file to time the RAW path on");
     c->add_option("--items", args->items, "rti: RealRTI sets to run (default all eight; item3 with --quick)")
         ->delimiter(',');
     c->add_option("--starts", args->starts, "align: random starts per photo (default 20, 3 with --quick)")

@@ -152,7 +152,8 @@ Status runExport(const ExportArgs& a, const GlobalOptions& g) {
 }  // namespace
 
 void addCameraCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
-    auto* camera = app.add_subcommand("camera", "import cameras from MeshLab, COLMAP, Metashape; export a view's camera");
+    auto* camera = app.add_subcommand("camera", "the tethered camera (list, config); camera files of MeshLab, COLMAP, "
+                                                "Metashape (import, export)");
     camera->require_subcommand(1);
     camera->footer(kFormatsHelp);
 
@@ -190,6 +191,7 @@ void addCameraCommands(CLI::App& app, const GlobalOptions& g, ExitCode& code) {
                  "\nThe camera is named after the view's first photo (its file name), or the view.\n"
                  "A MeshLab camera cannot hold lens distortion: such a view is refused for mlp.");
     cOut->callback([out, &g, &code] { code = runCommand([&] { return runExport(*out, g); }); });
+    addTetherCommands(*camera, app, g, code);
 }
 
 }  // namespace relume::cli

@@ -9,14 +9,15 @@ target_link_libraries(relume_studio_gl PUBLIC relume::gpu Qt6::Gui PRIVATE relum
 
 add_library(relume_studio_app STATIC
   engine.cpp undo_adapter.cpp main_window.cpp new_project_wizard.cpp help.cpp studio_options.cpp screenshot.cpp
-  studio_resources.cpp studio.qrc
+  studio_resources.cpp studio.qrc engine_capture.cpp capture_controller.cpp screen_blanker.cpp main_window_capture.cpp
   viewport/viewport.cpp viewport/orbit_camera.cpp viewport/display_modes.cpp
-  panels/photos_panel.cpp panels/photo_status.cpp panels/light_dial.cpp panels/calibration_panel.cpp)
+  panels/photos_panel.cpp panels/photo_status.cpp panels/light_dial.cpp panels/calibration_panel.cpp
+  panels/capture_panel.cpp panels/clipping.cpp)
 set_target_properties(relume_studio_app PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(relume_studio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(relume_studio_app PUBLIC RELUME_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relume_studio_app
-  PUBLIC relume::pipeline Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets Qt6::Concurrent
+  PUBLIC relume::pipeline relume::capture Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets Qt6::Concurrent
   PRIVATE relume_warnings)
 
 add_executable(relume-studio main.cpp)

@@ -9,6 +9,7 @@
 #include "io/journal.h"
 #include "io/project_file.h"
 #include "model/light.h"
+#include "pipeline/capture_run.h"
 #include "pipeline/commands.h"
 #include "pipeline/project_repair.h"
 #include "pipeline/rti_import.h"
@@ -75,12 +76,12 @@ Job Engine::makeJob() {
         &m_cancel);
 }
 
-void Engine::post(const QString& what, std::function<Status(const Job&)> work, bool needsSession) {
+void Engine::post(const QString& what, std::function<Status(const Job&)> work, bool needsSession, bool droppable) {
     if (m_pending.fetch_add(1) == 0) emit busyChanged(true);
     const std::uint64_t generation = m_generation.load();
-    QMetaObject::invokeMethod(m_worker, [this, what, work = std::move(work), needsSession, generation] {
+    QMetaObject::invokeMethod(m_worker, [this, what, work = std::move(work), needsSession, generation, droppable] {
         // Work posted before a cancel() is dropped; a cancel() from now on stops this one.
-        const bool dropped = generation != m_generation.load();
+        const bool dropped = droppable && generation != m_generation.load();
         m_cancel = dropped;
         Status st;
         try {
@@ -104,6 +105,7 @@ void Engine::post(const QString& what, std::function<Status(const Job&)> work, b
 }
 
 void Engine::adopt(pipeline::Session session) {
+    m_capture.reset();
     m_session = std::make_unique<pipeline::Session>(std::move(session));
     if (m_computeOnGpu) {
         if (!m_computeContext) {
@@ -137,6 +139,7 @@ void Engine::adopt(pipeline::Session session) {
 }
 
 void Engine::resetSession() {
+    m_capture.reset();  // it refers to the session
     m_session.reset();
     QMetaObject::invokeMethod(this, [this] {
         m_board.reset();

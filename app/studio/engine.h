@@ -19,6 +19,7 @@
 #include <optional>
 #include <vector>
 
+#include "capture/camera_thread.h"
 #include "gpu/context.h"
 #include "model/project.h"
 #include "pipeline/events.h"
@@ -27,6 +28,7 @@
 #include "pipeline/view_setup.h"
 
 namespace relume::pipeline {
+class CaptureRun;
 class Command;
 class Session;
 }
@@ -98,6 +100,13 @@ public:
     // of the worker's own, or the CPU. Applies from the next open (an open project is opened
     // again). Without a usable GPU the CPU computes, with a notice.
     void setComputeOnGpu(bool gpu);
+    // Tethered capture (capture_controller.h brings the camera's events here). startCapture first
+    // registers what an earlier capture left complete in incoming/; each staged file is then
+    // registered the moment it arrives, and a shot's photos are lit, projected and refitted once
+    // the shot has brought all its files (pipeline/capture_run.h).
+    void startCapture(int view);
+    void captureEvent(const capture::CaptureEvent& event);
+    void stopCapture();
     // Runs `work` on the worker with the session (tests, and reads the GUI needs once).
     void run(const QString& what, std::function<Status(pipeline::Session&)> work);
 
@@ -134,6 +143,9 @@ signals:
     void validationReady(const QVector<relume::studio::ControlFigure>& photos, double meanPsnrSrgb);
     void gapsReady(std::shared_ptr<const relume::studio::VertexGaps> gaps);
     void exported(const QString& path);
+    // One captured photo processed (its light, the refit): the file and a line for the status.
+    // Emitted on the worker.
+    void shotProcessed(int photo, const QString& file, const QString& summary, bool ok);
     // Opening found files the manifest names missing from the folder (the mesh among them: the
     // open will fail until it is back). Emitted on the worker.
     void missingFiles(const QString& folder, const QStringList& files, bool meshMissing);
@@ -141,7 +153,10 @@ signals:
 private:
     // Queues `work` on the worker; it runs with the open session (fails when none is open).
     // `work` uses m_session (set, unless needsSession is false).
-    void post(const QString& what, std::function<Status(const Job&)> work, bool needsSession = true);
+    // `droppable` false: a cancel() does not drop it before it starts (a captured shot's
+    // registration must not wait for the next capture).
+    void post(const QString& what, std::function<Status(const Job&)> work, bool needsSession = true,
+              bool droppable = true);
     // A user's command (one journal entry), then the model again.
     void runCommand(const QString& what, std::shared_ptr<pipeline::Command> command);
     Status openOnWorker(const QString& folder, bool write, const Job& job);
@@ -155,6 +170,7 @@ private:
     QThread m_thread;
     QObject* m_worker = nullptr;  // lives on m_thread; queued work runs in its event loop
     std::unique_ptr<pipeline::Session> m_session;  // the worker's alone
+    std::unique_ptr<pipeline::CaptureRun> m_capture;  // the worker's; refers to m_session
     std::unique_ptr<gpu::Context> m_computeContext;  // the worker's, current there; outlives m_session
     bool m_computeOnGpu = false;                     // the worker's
     std::atomic<int> m_pending{0};

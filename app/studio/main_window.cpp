@@ -1,5 +1,7 @@
 #include "main_window.h"
 
+#include "capture_controller.h"
+
 #include <QAction>
 #include <QApplication>
 #include <QCloseEvent>
@@ -202,6 +204,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent), m_engine(new Engi
 }
 
 MainWindow::~MainWindow() {
+    // The camera thread first: it hands its last events to the engine, which goes before it.
+    m_capture->disconnectCamera();
     // Back to stderr, as the log starts out.
     log::setSink([](log::Level level, const std::string& text) {
         if (level >= log::Level::Warning) std::fprintf(stderr, "%s\n", text.c_str());
@@ -261,6 +265,7 @@ void MainWindow::buildDocks() {
     tabifyDockWidget(noticesDock, validationDock);
     tabifyDockWidget(noticesDock, historyDock);
     noticesDock->raise();
+    buildCaptureDock();
 
     connect(m_photos, &PhotosPanel::roleRequested, m_engine, &Engine::setRole);
     connect(m_photos, &PhotosPanel::removeRequested, m_engine, &Engine::removePhotos);

@@ -25,6 +25,9 @@ class QTableWidget;
 namespace relume::studio {
 
 class CalibrationPanel;
+class CaptureController;
+class CapturePanel;
+class ScreenBlanker;
 class LightPanel;
 class PhotosPanel;
 class UndoAdapter;
@@ -45,6 +48,8 @@ public:
     QTableWidget* validationTable() const { return m_validation; }
     QPlainTextEdit* notices() const { return m_notices; }
     QPushButton* cancelButton() const { return m_cancel; }
+    CaptureController* capture() const { return m_capture; }
+    CapturePanel* capturePanel() const { return m_capturePanel; }
     int currentView() const;
 
     // The actions behind the menus, callable without their dialogs (tests, the command line).
@@ -63,6 +68,8 @@ protected:
 private:
     void buildMenus();
     void buildDocks();
+    void buildCaptureDock();  // main_window_capture.cpp
+    void offerToReleaseCamera();
     void buildToolbar();
     void refreshProject();
     void refreshModel();
@@ -94,6 +101,9 @@ private:
     PhotosPanel* m_photos;
     LightPanel* m_light;
     CalibrationPanel* m_calibration;
+    CaptureController* m_capture;
+    CapturePanel* m_capturePanel;
+    ScreenBlanker* m_blanker;
     QTableWidget* m_validation;
     QLabel* m_errorMap;
     QPlainTextEdit* m_notices;

@@ -32,6 +32,14 @@ enum class ErrorCode {
     GpuMemory,        // the GPU cannot hold the work: a smaller budget (chunks) or the CPU
     NothingToUndo,    // the journal has no command to undo (or redo)
     UndoUnavailable,  // the command cannot be undone: its files were purged, or the project changed since
+    NoCamera,         // no camera is connected (or none matches the one asked for)
+    SeveralCameras,   // more than one camera is connected: one must be chosen
+    CameraGone,       // the camera stopped answering: unplugged, switched off, or its cable failed
+    CameraBusy,       // the camera is busy (focusing, writing to its card): try again shortly
+    CameraHeld,       // another program (usually the desktop's file manager) holds the camera
+    CardFull,         // the camera's card (or its buffer) is full
+    DiskFull,         // the disk holding the project is full
+    NotSupported,     // this camera or its driver cannot do it (live view, a setting, trigger)
 };
 
 // What an error concerns; empty fields concern nothing in particular.

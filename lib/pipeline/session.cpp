@@ -431,7 +431,7 @@ fs::path Session::cachePath(const model::Photo& p) const {
 }
 
 Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const Job& job,
-                                                    bool* fromCache, bool* onGpu) {
+                                                    bool* fromCache, bool* onGpu, const cv::Mat* decoded) {
     if (onGpu) *onGpu = false;
     const std::uint64_t key = cacheKey(p);
     samples::ProjectionStats counts;
@@ -441,7 +441,7 @@ Expected<samples::PhotoSamples> Session::samplesFor(const model::Photo& p, const
         return std::move(*cached);
     }
     *fromCache = false;
-    auto image = io::loadLinearImage(photoPath(p));
+    Expected<io::LinearImage> image = decoded ? io::LinearImage{*decoded, 16} : io::loadLinearImage(photoPath(p));
     if (!image) return std::unexpected(image.error());
     const auto& camera = m_project.views[p.view].camera;
     const Eigen::Vector3d light = *model::worldLight(m_project, p);
@@ -599,7 +599,7 @@ Expected<fit::FitResult> Session::fit(const Job& outer, FitSummary* summary,
     return r;
 }
 
-Expected<fit::FitResult> Session::ingest(int photoId, const Job& outer) {
+Expected<fit::FitResult> Session::ingest(int photoId, const Job& outer, const cv::Mat* decoded) {
     const Job job = withProgressEvents(outer);
     const auto started = std::chrono::steady_clock::now();
     const model::Photo* p = m_project.findPhoto(photoId);
@@ -611,7 +611,7 @@ Expected<fit::FitResult> Session::ingest(int photoId, const Job& outer) {
                     " photo; only fit photos enter the fit");
     if (auto st = refreshMoments(job); !st) return std::unexpected(st.error());
     bool fromCache = false;
-    auto s = samplesFor(*p, job, &fromCache);
+    auto s = samplesFor(*p, job, &fromCache, nullptr, decoded);
     if (!s) return std::unexpected(s.error());
     withdrawBorrowed(job.threads());  // before the store changes: the loans point into its photos
     replacePhotoSums(m_store.find(photoId), *s, job);

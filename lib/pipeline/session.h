@@ -40,6 +40,7 @@
 #include "fit/fitter.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
+#include "io/image_io.h"
 #include "io/journal.h"
 #include "io/project_lock.h"
 #include "model/project.h"
@@ -364,8 +365,21 @@ public:
     // use (falling back to the CPU, with a notice, if the GPU render fails).
     render::RenderResult renderRelit(const fit::FitResult& fit, const model::Camera& camera, const Eigen::Vector3d& light,
                                      const render::RenderOptions& options, const Job& job = Job::quiet()) const;
-    // Incremental: project one photo, add it to the moments and refit, O(vertices).
-    Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet());
+    // Incremental: project one photo, add it to the moments and refit, O(vertices). `decoded`:
+    // the photo already decoded (io::loadLinearImage of its file), saving a second decode.
+    Expected<fit::FitResult> ingest(int photoId, const Job& job = Job::quiet(), const cv::Mat* decoded = nullptr);
+
+    // Tethered capture (lib/capture). A file already complete inside the project folder (staged:
+    // downloaded, its size checked, fsynced) becomes the view's next fit photo, journalled as
+    // "photo capture", before it is even decoded: whatever happens next, the shot is in the
+    // project. The staged file is linked into photos/ and then removed; on failure it stays
+    // where it was. The photo waits for its light (captureLight).
+    Expected<int> registerCapture(int view, const std::filesystem::path& staged, const std::string& originalName);
+    // The light of one photo from its view's spheres, finding them on this photo when the view has
+    // none yet. The decoded photo is kept in `decoded` (for ingest). A photo that cannot be read,
+    // or whose size differs from the view's camera, is marked failed with the reason, and the
+    // error returned.
+    Expected<LightDetection> captureLight(int photoId, io::LinearImage* decoded = nullptr, const Job& job = Job::quiet());
 
     // The next light for the view (docs/method.md "Next light"); brings the samples up to date first and
     // changes nothing in the project.
@@ -451,7 +465,7 @@ private:
     std::filesystem::path cachePath(const model::Photo& p) const;
     // Projects one photo (or loads it from the cache); sets *fromCache, and *onGpu when given.
     Expected<samples::PhotoSamples> samplesFor(const model::Photo& p, const Job& job, bool* fromCache,
-                                               bool* onGpu = nullptr);
+                                               bool* onGpu = nullptr, const cv::Mat* decoded = nullptr);
 
     std::filesystem::path m_folder;
     std::optional<io::ProjectLock> m_lock;  // held by writing sessions

@@ -12,8 +12,9 @@ set_tests_properties(studio_qt_context PROPERTIES LABELS gl TIMEOUT 300)
 # The application driven as a user drives it (QTest), its viewport against `relume render`, kill -9,
 # cancel, responsiveness. Screenshots are kept in the build tree's test-artefacts/studio.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
-add_executable(test_studio_app studio/test_studio_app.cpp studio/test_studio_units.cpp studio/studio_test_support.cpp)
-target_link_libraries(test_studio_app PRIVATE relume_studio_app relume_test_support Qt6::Test GTest::gtest relume_warnings)
+add_executable(test_studio_app studio/test_studio_app.cpp studio/test_studio_units.cpp studio/studio_test_support.cpp
+  studio/test_studio_capture.cpp)
+target_link_libraries(test_studio_app PRIVATE relume_studio_app relume_test_support relume_capture_test_support Qt6::Test GTest::gtest relume_warnings)
 target_compile_definitions(test_studio_app PRIVATE
   RELUME_CLI="$<TARGET_FILE:relume>" RELUME_STUDIO="$<TARGET_FILE:relume-studio>"
   RELUME_STUDIO_ARTEFACTS="${CMAKE_BINARY_DIR}/test-artefacts/studio")
