@@ -47,10 +47,8 @@ cv::Mat spherePhoto(int width, int height) {
     options.sphere = synth::Sphere{{0.8, -0.5, 10}, 0.25};
     options.sphereSamples = 1;
     const synth::CoefficientMaterial nothing(model::ReflectanceModel::Cubic, {});
-    cv::Mat linear = synth::renderSyntheticPhoto(model::Mesh{}, nothing, camera, Eigen::Vector3d(0.2, 0.3, -0.93).normalized(),
-                                                 options);
-    linear += cv::Scalar::all(0.08);  // the object's surroundings, not black: samples are kept
-    return linear;
+    return synth::renderSyntheticPhoto(model::Mesh{}, nothing, camera, Eigen::Vector3d(0.2, 0.3, -0.93).normalized(),
+                                       options);
 }
 
 struct ShotFigures {
@@ -104,13 +102,19 @@ Expected<json> jpegFigures(const CaptureBenchArgs& a, const fs::path& work, cons
                            const fs::path& meshFile, const Job& job) {
     const int w = a.quick ? 2000 : 6000, h = a.quick ? 1333 : 4000;
     std::cerr << "preparing a " << w << "×" << h << " JPEG with a chrome sphere…" << std::endl;
-    const cv::Mat linear = spherePhoto(w, h);
+    cv::Mat linear = spherePhoto(w, h);
+    auto outlines = calib::detectSpheres(linear);
+    if (!outlines || outlines->empty()) return fail("the bench's chrome sphere was not found");
+    // Around the sphere a textured grey, as a real object's photo has: the projection keeps its
+    // samples, and the JPEG has a photo's entropy (its size and decode time are a real shot's).
+    cv::Mat texture(linear.size(), linear.type());
+    cv::randn(texture, cv::Scalar::all(0.12), cv::Scalar::all(0.05));
+    cv::GaussianBlur(texture, texture, {0, 0}, 0.7);
+    cv::max(linear, texture, linear);
     const fs::path jpeg = work / "shot.jpg";
     cv::Mat bgr;
     cv::cvtColor(io::toSrgb8(linear), bgr, cv::COLOR_RGB2BGR);
     cv::imwrite(jpeg.string(), bgr, {cv::IMWRITE_JPEG_QUALITY, 95});
-    auto outlines = calib::detectSpheres(linear);
-    if (!outlines || outlines->empty()) return fail("the bench's chrome sphere was not found");
     auto s = benchProject(work / "jpeg.relume", meshFile, mesh, w, h, *outlines);
     if (!s) return std::unexpected(s.error());
     pipeline::ShotProcessor processor(*s, {true, 1600, std::nullopt, false});
@@ -228,22 +232,27 @@ Expected<json> cameraFigures(const CaptureBenchArgs& a, const fs::path& work, co
         }
         const auto t = Clock::now();
         camera.shoot();
+        // Registered the moment its file arrives, as a capture run does (the shot's quiet period after).
+        if (!waitFor([](const auto& e) { return std::holds_alternative<capture::FileArrived>(e); }))
+            return fail("the shot brought no file");
+        capture::FileArrived arrived;
+        {
+            std::lock_guard lock(m);
+            for (const auto& e : events)
+                if (auto* f = std::get_if<capture::FileArrived>(&e)) arrived = *f;
+        }
+        if (!arrived.outcome.staged) return std::unexpected(arrived.outcome.staged.error());
+        auto id = s->registerCapture(0, arrived.outcome.staged->path, arrived.outcome.staged->originalName);
+        if (!id) return std::unexpected(id.error());
+        toRegistered.push_back(std::chrono::duration<double>(Clock::now() - t).count());
+        rates.push_back(arrived.outcome.staged->bytes / arrived.outcome.staged->seconds / 1e6);
+        bytes.push_back(static_cast<double>(arrived.outcome.staged->bytes));
         if (!waitFor([](const auto& e) { return std::holds_alternative<capture::ShotFinished>(e); }))
             return fail("a shot did not finish");
-        std::lock_guard lock(m);
-        for (const auto& e : events) {
-            const auto* f = std::get_if<capture::FileArrived>(&e);
-            if (!f || !f->outcome.staged) continue;
-            auto id = s->registerCapture(0, f->outcome.staged->path, f->outcome.staged->originalName);
-            if (!id) return std::unexpected(id.error());
-            toRegistered.push_back(std::chrono::duration<double>(Clock::now() - t).count());
-            rates.push_back(f->outcome.staged->bytes / f->outcome.staged->seconds / 1e6);
-            bytes.push_back(static_cast<double>(f->outcome.staged->bytes));
-        }
     }
     return json{{"camera", model}, {"shots", rates.size()}, {"bytes", median(bytes)},
                 {"download_mb_per_s", median(rates)}, {"trigger_to_registered_s", median(toRegistered)},
-                {"note", "trigger to registered includes the camera's quiet period after the last file"}};
+                {"note", "trigger to registered: the exposure, the download (size check, fsync, rename) and the journal"}};
 }
 
 }  // namespace

@@ -76,6 +76,9 @@ Expected<LinearImage> loadRaw(const fs::path& path) {
     raw.imgdata.params.no_auto_bright = 1;
     raw.imgdata.params.use_camera_wb = 1;
     raw.imgdata.params.output_color = 1;  // sRGB primaries, linear
+    // Bilinear demosaicing: twice as fast as AHD, and the fit averages many pixels per vertex,
+    // so AHD's sharper edges buy nothing here (docs/method.md "Images").
+    raw.imgdata.params.user_qual = 0;
     const std::string name = path.string();
     int rc = raw.open_file(name.c_str());
     if (rc != LIBRAW_SUCCESS)
