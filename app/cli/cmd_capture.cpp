@@ -211,14 +211,32 @@ struct Printer {
 };
 
 // A line on standard input (Enter) asks for a shot; "q" or end of input ends an interactive capture.
+// Read from the descriptor itself, not through std::cin: lines a pipe sends at once would sit in
+// the stream's buffer, where poll() cannot see them.
 enum class Key { None, Shoot, Quit };
-Key readKey() {
-    pollfd p{STDIN_FILENO, POLLIN, 0};
-    if (::poll(&p, 1, 0) <= 0) return Key::None;
-    std::string line;
-    if (!std::getline(std::cin, line)) return Key::Quit;
-    return line == "q" || line == "quit" ? Key::Quit : Key::Shoot;
-}
+class Keys {
+public:
+    Key next() {
+        if (m_buffer.find('\n') == std::string::npos && !m_eof) {
+            pollfd p{STDIN_FILENO, POLLIN, 0};
+            if (::poll(&p, 1, 0) > 0) {
+                char chunk[256];
+                const ssize_t n = ::read(STDIN_FILENO, chunk, sizeof chunk);
+                if (n <= 0) m_eof = true;
+                else m_buffer.append(chunk, static_cast<std::size_t>(n));
+            }
+        }
+        const auto end = m_buffer.find('\n');
+        if (end == std::string::npos) return m_eof ? Key::Quit : Key::None;
+        const std::string line = m_buffer.substr(0, end);
+        m_buffer.erase(0, end + 1);
+        return line == "q" || line == "quit" ? Key::Quit : Key::Shoot;
+    }
+
+private:
+    std::string m_buffer;
+    bool m_eof = false;
+};
 
 Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
     if (a.count < 0) return fail(ErrorCode::InvalidArgument, "--count cannot be negative");
@@ -277,11 +295,13 @@ Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
         capture::WatchFolder watch(a.watch, taken);
         out.event({{"event", "watching"}, {"folder", a.watch}},
                   "watching " + a.watch + " for new photos" + (a.count ? "" : " (Ctrl-C to stop)"));
-        while (!cancelFlag() && (a.count == 0 || run.processed() < a.count)) {
+        int takenNow = 0;
+        while (!cancelFlag() && (a.count == 0 || takenNow < a.count)) {
             auto files = watch.poll();
             if (!files) return std::unexpected(files.error());
+            int batch = 0;
             for (const auto& f : *files) {
-                if (a.count && run.registered() >= a.count) break;
+                if (a.count && takenNow >= a.count) break;
                 auto staged = capture::copyToProject(f, s->folder(), *view);
                 if (!staged) {
                     if (staged.error().code == ErrorCode::DiskFull) return std::unexpected(staged.error());
@@ -289,13 +309,18 @@ Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
                               "relume: warning: " + staged.error().message);
                     continue;
                 }
+                ++takenNow;
+                ++batch;
                 run.handle(capture::FileArrived{0, {{"", f.filename().string()}, std::move(*staged), false}}, job);
-                run.handle(capture::ShotFinished{0, 1, {}, 0}, job);
                 if (fatal) return std::unexpected(*fatal);
             }
+            // The files that became complete together are one batch: a RAW+JPEG pair pairs up.
+            if (batch > 0) run.handle(capture::ShotFinished{0, batch, {}, 0}, job);
             std::this_thread::sleep_for(200ms);
         }
-        out.event({{"event", "done"}, {"photos", run.processed()}}, std::to_string(run.processed()) + " photo(s) taken from " + a.watch);
+        out.event({{"event", "done"}, {"shots", takenNow}, {"photos", run.processed()}},
+                  std::to_string(takenNow) + " file(s) taken from " + a.watch + ", " + std::to_string(run.processed()) +
+                      " photo(s) processed");
         return {};
     }
 
@@ -303,8 +328,11 @@ Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
     capture::CameraThread camera(capture::gphotoDriver(), s->folder(), *view,
                                  [&](const capture::CaptureEvent& e) { inbox.push(e); });
     camera.connect(a.camera);
-    int shotsAsked = 0, shotsDone = 0;
+    // --count counts shots (a RAW+JPEG pair is one; a shot that failed counts, it was reported),
+    // triggered here or with the camera's button.
+    int shotsAsked = 0, triggeredDone = 0, buttonDone = 0;
     bool connected = false, quit = false;
+    Keys keys;
     const auto askShot = [&] {
         ++shotsAsked;
         camera.shoot();
@@ -330,7 +358,8 @@ Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
                     out.event({{"event", "file_failed"}, {"file", fa->outcome.file.path()}, {"error", fa->outcome.staged.error().message}},
                               "relume: warning: " + fa->outcome.staged.error().message);
             } else if (auto* sf = std::get_if<capture::ShotFinished>(&e)) {
-                if (sf->shot > 0) ++shotsDone;
+                if (sf->shot > 0) ++triggeredDone;
+                if (sf->shot == 0) ++buttonDone;
                 if (!sf->status)
                     out.event({{"event", "shot_failed"}, {"shot", sf->shot}, {"error", sf->status.error().message},
                                {"files_kept", sf->files}},
@@ -339,19 +368,18 @@ Status runCapture(const CaptureArgs& a, const GlobalOptions& g) {
             run.handle(e, job);
             if (fatal) return std::unexpected(*fatal);
         }
-        const bool enough = a.count > 0 && run.processed() >= a.count;
-        if (enough) break;
-        if (a.autoShoot && connected && shotsDone == shotsAsked && shotsAsked < a.count &&
-            run.registered() < a.count)
-            askShot();
+        const int shots = triggeredDone + buttonDone;
+        if (a.count > 0 && shots >= a.count) break;
+        if (a.autoShoot && connected && triggeredDone == shotsAsked && shots < a.count) askShot();
         if (!a.autoShoot && connected) {
-            const Key k = readKey();
+            const Key k = keys.next();
             if (k == Key::Shoot) askShot();
             if (k == Key::Quit) quit = true;
         }
     }
-    out.event({{"event", "done"}, {"photos", run.processed()}},
-              std::to_string(run.processed()) + " photo(s) captured into view \"" + s->project().views[*view].name + "\"");
+    out.event({{"event", "done"}, {"shots", triggeredDone + buttonDone}, {"photos", run.processed()}},
+              std::to_string(triggeredDone + buttonDone) + " shot(s), " + std::to_string(run.processed()) +
+                  " photo(s) processed into view \"" + s->project().views[*view].name + "\"");
     return {};
 }
 
@@ -382,7 +410,8 @@ void addTetherCommands(CLI::App& camera, CLI::App& app, const GlobalOptions& g, 
                                             "folder): each shot downloaded, verified, registered, lit and fitted at once");
     c->add_option("project", cap->project, "project folder")->required();
     c->add_option("--view", cap->view, "view name or index the shots belong to")->required();
-    c->add_option("--count", cap->count, "stop after this many photos (default: until q, end of input or Ctrl-C)");
+    c->add_option("--count", cap->count, "stop after this many shots (a RAW+JPEG pair is one; with --watch, files); "
+                                         "default: until q, end of input or Ctrl-C");
     c->add_option("--camera", cap->camera, "the camera's key, serial, port or model (needed with several; `relume camera list`)");
     c->add_option("--watch", cap->watch, "take new photos from this folder instead of a camera (another program or a "
                                          "Wi-Fi card writes them); a file is taken once complete, each once, oldest first");

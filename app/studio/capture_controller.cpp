@@ -20,10 +20,13 @@ void CaptureController::connectCamera(int view, const QString& wanted) {
     disconnectCamera();
     m_engine.startCapture(view);
     // The thread's events arrive on the camera thread: queued to this object's, the GUI's.
+    const std::uint64_t generation = ++m_generation;
     m_camera = std::make_unique<capture::CameraThread>(
         m_factory(), m_engine.folder().toStdString(), view,
-        [this](const capture::CaptureEvent& e) {
-            QMetaObject::invokeMethod(this, [this, e] { onEvent(e); }, Qt::QueuedConnection);
+        [this, generation](const capture::CaptureEvent& e) {
+            QMetaObject::invokeMethod(this, [this, e, generation] {
+                if (generation == m_generation) onEvent(e);
+            }, Qt::QueuedConnection);
         },
         m_options);
     m_camera->connect(wanted.toStdString());
@@ -31,6 +34,7 @@ void CaptureController::connectCamera(int view, const QString& wanted) {
 
 void CaptureController::disconnectCamera() {
     if (!m_camera) return;
+    ++m_generation;    // what the old thread still has queued is not this connection's
     m_camera.reset();  // joins: the shot in flight finishes first
     m_engine.stopCapture();
     if (m_exposing) emit exposureEnded();
@@ -86,9 +90,10 @@ void CaptureController::onEvent(const capture::CaptureEvent& e) {
         emit connectedChanged(true, q(c->camera.model + " (" + c->camera.key() + ")"), q(c->targetNote));
         readSettings();
     } else if (const auto* f = std::get_if<capture::ConnectFailed>(&e)) {
-        emit connectFailed(q(f->error.message), f->error.code == ErrorCode::CameraHeld);
-        m_camera.reset();
-        m_engine.stopCapture();
+        // Torn down before telling: a slot may connect again (the offer to release a held camera).
+        const Error error = f->error;
+        disconnectCamera();
+        emit connectFailed(q(error.message), error.code == ErrorCode::CameraHeld);
     } else if (const auto* l = std::get_if<capture::CameraLost>(&e)) {
         m_connected = false;
         emit lost(q(l->error.message));

@@ -65,6 +65,8 @@ private:
     std::unique_ptr<capture::CameraThread> m_camera;
     bool m_connected = false;
     bool m_exposing = false;
+    // Counts camera threads: an event queued by a thread already gone is dropped.
+    std::uint64_t m_generation = 0;
 };
 
 }  // namespace relume::studio

@@ -58,7 +58,7 @@ void Engine::startCapture(int view) {
                                .arg(r.partialsRemoved.size()));
         m_capture->handle(capture::ShotFinished{-1, 0, {}, 0});
         return {};
-    });
+    }, true, false);
 }
 
 void Engine::captureEvent(const capture::CaptureEvent& event) {
@@ -73,7 +73,7 @@ void Engine::stopCapture() {
     post("stop capture", [this](const Job&) -> Status {
         m_capture.reset();
         return {};
-    });
+    }, true, false);
 }
 
 }  // namespace relume::studio

@@ -127,9 +127,15 @@ void CameraThread::connectNow(const std::string& wanted, bool again) {
     Expected<CameraInfo> chosen = fail("");
     if (again) {
         chosen = fail(ErrorCode::NoCamera, "not back yet");
-        for (const auto& c : *found)
+        bool heldBack = false;
+        for (const auto& c : *found) {
             if (c.sameCamera(*m_lost)) chosen = c;
-        if (!chosen) return;  // still away: looked for again later
+            heldBack = heldBack || (c.model == m_lost->model && c.serial.empty());  // its serial unreadable
+        }
+        if (!chosen) {  // still away, or back but held: looked for again later
+            if (heldBack) reportHeld();
+            return;
+        }
     } else {
         chosen = chooseCamera(*found, wanted);
         if (!chosen) return publish(ConnectFailed{chosen.error()});
@@ -137,6 +143,7 @@ void CameraThread::connectNow(const std::string& wanted, bool again) {
     auto camera = m_driver->open(*chosen);
     if (!camera) {
         if (!again) publish(ConnectFailed{camera.error()});
+        else if (camera.error().code == ErrorCode::CameraHeld) reportHeld();
         return;
     }
     auto tether = std::make_unique<Tether>(std::move(*camera), m_options.tether);
@@ -147,7 +154,18 @@ void CameraThread::connectNow(const std::string& wanted, bool again) {
     }
     m_tether = std::move(tether);
     m_lost.reset();
+    m_heldReported = false;
     publish(CameraConnected{m_tether->info(), *note, again});
+}
+
+void CameraThread::reportHeld() {
+    if (m_heldReported) return;
+    m_heldReported = true;
+    publish(CameraLost{Error{"the camera is back, but another program holds it: usually the desktop's file manager, "
+                             "which mounted it again. Eject it there (or run `gio mount -s gphoto2`); capture resumes "
+                             "once it is free",
+                             ErrorCode::CameraHeld},
+                       true});
 }
 
 void CameraThread::lose(const Error& e) {

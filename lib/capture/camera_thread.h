@@ -111,6 +111,8 @@ private:
     void idle();
     void connectNow(const std::string& wanted, bool again);
     void lose(const Error& e);
+    // The lost camera came back held by another program: said once, while it stays so.
+    void reportHeld();
     void publish(CaptureEvent e) { m_onEvent(e); }
     void onFile(int shot, FileOutcome out, int& kept);
 
@@ -128,6 +130,7 @@ private:
     // Camera-thread state.
     std::unique_ptr<Tether> m_tether;
     std::optional<CameraInfo> m_lost;  // looked for again while set
+    bool m_heldReported = false;
     std::chrono::steady_clock::time_point m_lastDetect{};
     bool m_liveView = false;
     std::chrono::steady_clock::time_point m_lastFrame{}, m_lastLiveEvents{};

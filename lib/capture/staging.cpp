@@ -1,5 +1,7 @@
 #include "capture/staging.h"
 
+#include "io/atomic_file.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -24,14 +26,6 @@ fs::path stagedPath(const fs::path& project, int view, const std::string& name) 
     char stamp[32];
     std::snprintf(stamp, sizeof stamp, "%020lld", static_cast<long long>(std::chrono::nanoseconds(now).count()));
     return incomingFolder(project) / (std::string(stamp) + "_v" + std::to_string(view) + "_" + name);
-}
-
-Status syncFolder(const fs::path& folder) {
-    const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-    if (fd < 0) return fail(ErrorCode::WriteFailed, folder.string() + ": " + errnoText());
-    ::fsync(fd);
-    ::close(fd);
-    return {};
 }
 
 std::uint64_t freeBytes(const fs::path& folder) {
@@ -100,7 +94,7 @@ Expected<StagedFile> finish(OpenPartial& o, std::uint64_t expected, const std::s
         fs::remove(o.partial, ec);
         return fail(ErrorCode::WriteFailed, o.final.string() + ": " + ec.message());
     }
-    if (auto s = syncFolder(o.final.parent_path()); !s) return std::unexpected(s.error());
+    if (auto s = io::fsyncFolder(o.final.parent_path()); !s) return std::unexpected(s.error());
     StagedFile f;
     f.path = o.final;
     f.view = view;
@@ -124,14 +118,20 @@ Expected<StagedFile> downloadToProject(Camera& camera, const CameraFile& file, c
     auto o = openPartial(project, view, file.name);
     if (!o) return std::unexpected(o.error());
     if (auto got = camera.download(file, o->fd); !got) {
-        const int saved = errno;
+        // Whose fault: the driver reports a failed write to the file like a failed read from the
+        // camera. One more byte written tells the disk's state before the partial file goes.
+        const bool diskRefuses = ::write(o->fd, "", 1) != 1;
+        const int why = errno;
         ::close(o->fd);
         std::error_code ec;
         fs::remove(o->partial, ec);
-        if (freeBytes(project) < kDiskReserveBytes / 4 || saved == ENOSPC)  // the write failed, not the camera
+        if (diskRefuses && (why == ENOSPC || why == EDQUOT || freeBytes(project) < kDiskReserveBytes / 4))
             return fail(ErrorCode::DiskFull, "the disk holding the project filled up while " + file.name +
                                                  " was downloading; free space on it, then shoot again (the shot stays "
-                                                 "on the camera where it keeps one)");
+                                                 "on the camera)");
+        if (diskRefuses)
+            return fail(ErrorCode::WriteFailed, "the disk holding the project refused " + file.name + " (" +
+                                                    std::strerror(why) + "); the shot stays on the camera");
         return std::unexpected(got.error());
     }
     return finish(*o, *size, file.path(), view, file.name, started);
@@ -142,7 +142,11 @@ Expected<StagedFile> copyToProject(const fs::path& source, const fs::path& proje
     const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
     if (in < 0) return fail(ErrorCode::Unreadable, source.string() + ": cannot open (" + errnoText() + ")");
     struct stat st{};
-    ::fstat(in, &st);
+    if (::fstat(in, &st) != 0) {
+        const std::string why = errnoText();
+        ::close(in);
+        return fail(ErrorCode::Unreadable, source.string() + ": " + why);
+    }
     const auto size = static_cast<std::uint64_t>(st.st_size);
     if (auto room = checkRoom(project, size, source.filename().string()); !room) {
         ::close(in);
@@ -157,9 +161,10 @@ Expected<StagedFile> copyToProject(const fs::path& source, const fs::path& proje
     for (;;) {
         const ssize_t n = ::read(in, buffer.data(), buffer.size());
         if (n == 0) break;
-        const bool failed = n < 0 || ::write(o->fd, buffer.data(), static_cast<std::size_t>(n)) != n;
-        if (failed) {
-            const int saved = errno;
+        const ssize_t written = n < 0 ? -1 : ::write(o->fd, buffer.data(), static_cast<std::size_t>(n));
+        if (written != n) {
+            // A short write sets no errno: on a local disk it means the disk is full.
+            const int saved = written >= 0 ? ENOSPC : errno;
             ::close(in);
             ::close(o->fd);
             std::error_code ec;

@@ -28,6 +28,7 @@ Expected<std::string> Tether::prepare() {
     auto state = m_camera->state();
     if (!state) return std::unexpected(state.error());
     m_keepsOnCard = false;
+    m_hasCard = state->hasCard;
     auto target = m_camera->setting("target");
     if (state->hasCard && target) {
         // Drivers default to the camera's RAM on some bodies (Nikon): a shot there is gone at the
@@ -42,8 +43,8 @@ Expected<std::string> Tether::prepare() {
     }
     if (!state->hasCard)
         return std::string("the camera has no card: each shot is deleted from its buffer once its download is verified");
-    return std::string("the camera offers no card target: each shot is deleted from the camera once its download is "
-                       "verified, so that its buffer never fills");
+    return std::string("the camera offers no card target: shots it writes to its card stay there; shots it keeps in "
+                       "its buffer are deleted from it once their download is verified, so that it never fills");
 }
 
 Status Tether::retryBusy(const std::function<Status()>& call) {
@@ -56,16 +57,26 @@ Status Tether::retryBusy(const std::function<Status()>& call) {
     }
 }
 
+bool Tether::keepOnCamera(const CameraFile& file) const {
+    return m_keepsOnCard || (m_hasCard && file.folder.find("/DCIM") != std::string::npos);
+}
+
 FileOutcome Tether::fetch(const CameraFile& file, const fs::path& project, int view) {
     FileOutcome out{file, fail("not fetched"), false};
     Expected<StagedFile> staged = fail("not fetched");
-    auto st = retryBusy([&]() -> Status {
-        staged = downloadToProject(*m_camera, file, project, view);
-        if (!staged) return std::unexpected(staged.error());
-        return {};
-    });
+    for (int attempt = 0; attempt < std::max(1, m_options.downloadAttempts); ++attempt) {
+        (void)retryBusy([&]() -> Status {
+            staged = downloadToProject(*m_camera, file, project, view);
+            if (!staged) return std::unexpected(staged.error());
+            return {};
+        });
+        // Lost camera or full disk: trying again now cannot help. A cut or short download can
+        // (a file still being written, gphoto2#529), and in the camera's RAM it is the only copy.
+        if (staged || staged.error().code == ErrorCode::CameraGone || staged.error().code == ErrorCode::DiskFull) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(m_options.busyFirstDelayMs * 2));
+    }
     out.staged = std::move(staged);
-    if (out.staged && !m_keepsOnCard) {
+    if (out.staged && !keepOnCamera(file)) {
         // Verified and durable in the project: the camera's copy may go, so its buffer never fills.
         out.deletedFromCamera = static_cast<bool>(retryBusy([&] { return m_camera->remove(file); }));
     }

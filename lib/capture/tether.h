@@ -22,6 +22,7 @@ struct TetherOptions {
     int firstFileTimeoutMs = 30000;  // the longest wait for a shot's first file (long exposures)
     int busyRetries = 6;           // "camera busy": retried after 100, 200, 400... ms
     int busyFirstDelayMs = 100;
+    int downloadAttempts = 3;      // a download that fails (cut, 0 bytes, wrong size) is tried again
 };
 
 // What became of one file the camera announced.
@@ -43,6 +44,10 @@ public:
     // words for the user.
     Expected<std::string> prepare();
     bool keepsOnCard() const { return m_keepsOnCard; }
+    // Whether this file stays on the camera after its download: always with the card as the
+    // target; with a card but no target setting, files in the card's DCIM folders stay and files
+    // elsewhere (the camera's RAM, e.g. "/capt0000.jpg") go.
+    bool keepOnCamera(const CameraFile& file) const;
 
     // Takes one shot and hands every file it brings (and any announced before it) to `onFile` as
     // soon as it is downloaded. Fails (CameraGone, CameraBusy after the retries, CardFull, ...) when
@@ -64,6 +69,7 @@ private:
     std::unique_ptr<Camera> m_camera;
     TetherOptions m_options;
     bool m_keepsOnCard = false;
+    bool m_hasCard = false;
     std::set<std::string> m_seen;  // folder/name of every file handled: announced twice, fetched once
 };
 

@@ -81,4 +81,14 @@ Status copyFileAtomic(const fs::path& from, const fs::path& to) {
     return writeFileAtomic(to, *data);
 }
 
+Status fsyncFolder(const fs::path& folder) {
+    const int fd = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return fail(ErrorCode::WriteFailed, folder.string() + ": cannot open the folder (" + errnoText() + ")");
+    const int rc = ::fsync(fd);
+    const std::string why = rc != 0 ? errnoText() : "";
+    ::close(fd);
+    if (rc != 0) return fail(ErrorCode::WriteFailed, folder.string() + ": fsync failed (" + why + ")");
+    return {};
+}
+
 }  // namespace relume::io

@@ -18,4 +18,7 @@ Expected<std::string> readFile(const std::filesystem::path& path);
 // Copies a file with fsync, via a temporary name, so a half-copied file never appears.
 Status copyFileAtomic(const std::filesystem::path& from, const std::filesystem::path& to);
 
+// fsync of a folder: a rename, link or removal in it is durable once this returns.
+Status fsyncFolder(const std::filesystem::path& folder);
+
 }  // namespace relume::io

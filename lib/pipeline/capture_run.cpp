@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <iterator>
 
@@ -94,35 +95,44 @@ void CaptureRun::processShot(int shot, const Job& job) {
     if (it == m_waiting.end()) return;
     std::vector<int> photos = std::move(it->second);
     m_waiting.erase(it);
-    // Of a RAW+JPEG pair (one stem), the RAW is fitted: linear 16-bit data, no tone curve.
-    std::vector<int> fit;
-    for (int id : photos) {
+    // Of a RAW+JPEG pair (one stem), the RAW is fitted: linear 16-bit data, no tone curve. The
+    // JPEG waits for it: skipped once the RAW went through, fitted in its stead when it did not.
+    const auto stemOf = [&](int id) {
         const model::Photo* p = m_session.project().findPhoto(id);
-        if (!p) continue;
-        const std::string stem = fs::path(p->originalName).stem().string();
-        const bool raw = isRawName(p->originalName);
-        const bool twinRaw = !raw && std::any_of(photos.begin(), photos.end(), [&](int other) {
-            const model::Photo* q = m_session.project().findPhoto(other);
-            return q && q->id != id && isRawName(q->originalName) && fs::path(q->originalName).stem().string() == stem;
-        });
-        if (twinRaw) {
+        return p ? fs::path(p->originalName).stem().string() : std::string();
+    };
+    const auto raw = [&](int id) {
+        const model::Photo* p = m_session.project().findPhoto(id);
+        return p && isRawName(p->originalName);
+    };
+    std::vector<int> raws, others;
+    for (int id : photos) (raw(id) ? raws : others).push_back(id);
+    std::set<std::string> rawsThrough;  // stems whose RAW was lit and fitted
+    for (int id : raws)
+        if (ShotReport r = report(id, job); r.status && r.light && r.light->status == model::LightStatus::Ok)
+            rawsThrough.insert(stemOf(id));
+    for (int id : others) {
+        if (rawsThrough.contains(stemOf(id))) {
+            const model::Photo* p = m_session.project().findPhoto(id);
             const std::string note = p->originalName + " is the JPEG of a RAW+JPEG pair: kept in the project, not fitted";
-            if (auto st = m_session.setRole({id}, model::PhotoRole::Skipped); !st) continue;
-            if (m_output.skipped) m_output.skipped(id, note);
+            if (auto st = m_session.setRole({id}, model::PhotoRole::Skipped); st && m_output.skipped) m_output.skipped(id, note);
+            m_arrivals.erase(id);
             continue;
         }
-        fit.push_back(id);
+        report(id, job);
     }
-    for (int id : fit) {
-        ShotReport r = m_processor.process(id, job);
-        const Arrival a = m_arrivals[id];
-        r.times.download = a.downloadSeconds;
-        r.times.registered = a.registerSeconds;
-        r.bytes = a.bytes;
-        m_arrivals.erase(id);
-        ++m_processed;
-        if (m_output.shot) m_output.shot(r);
-    }
+}
+
+ShotReport CaptureRun::report(int id, const Job& job) {
+    ShotReport r = m_processor.process(id, job);
+    const Arrival a = m_arrivals[id];
+    r.times.download = a.downloadSeconds;
+    r.times.registered = a.registerSeconds;
+    r.bytes = a.bytes;
+    m_arrivals.erase(id);
+    ++m_processed;
+    if (m_output.shot) m_output.shot(r);
+    return r;
 }
 
 }  // namespace relume::pipeline

@@ -2,7 +2,8 @@
 // The engine's side of a capture: the camera thread's files become project photos. Every staged
 // file is registered (journalled) the moment its event is handled; a shot's photos are processed
 // (light, projection, refit, render, suggestion) once the shot has brought all its files, so that
-// of a RAW+JPEG pair the RAW is fitted and the JPEG kept beside it, skipped. Runs on the thread
+// of a RAW+JPEG pair the RAW is fitted and the JPEG kept beside it, skipped (the JPEG is fitted
+// instead when the RAW cannot be). Runs on the thread
 // that owns the Session; events reach it through an Inbox.
 #include <chrono>
 #include <condition_variable>
@@ -51,6 +52,8 @@ public:
 
 private:
     void processShot(int shot, const Job& job);
+    // Processes one photo and hands its report to the client.
+    ShotReport report(int id, const Job& job);
 
     Session& m_session;
     ShotProcessor m_processor;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "calib/sphere_outline.h"
+#include "io/atomic_file.h"
 #include "pipeline/light_detection.h"
 #include "pipeline/session.h"
 
@@ -28,14 +29,19 @@ Expected<int> Session::registerCapture(int view, const fs::path& staged, const s
     p.view = view;
     p.role = model::PhotoRole::Fit;
     fs::create_directories(m_folder / "photos", ec);
+    const fs::path target = m_folder / p.file;
+    // A file already at the target is a crash's leftover (linked, not yet committed: no photo
+    // names it, since photo ids are not reused). The same file: keep it; another: replace it.
+    if (fs::exists(target, ec) && !fs::equivalent(target, staged, ec)) fs::remove(target, ec);
     // A second name for the staged file, not a move: if the commit fails, the commit removes its
-    // copy in photos/ and the staged file is still there, so no failure here can lose the shot.
-    fs::create_hard_link(staged, m_folder / p.file, ec);
-    if (ec) {
-        ec.clear();
-        fs::copy_file(staged, m_folder / p.file, fs::copy_options::overwrite_existing, ec);
-        if (ec) return fail(ErrorCode::WriteFailed, (m_folder / p.file).string() + ": cannot store the shot (" + ec.message() + ")");
+    // name in photos/ and the staged file is still there, so no failure here can lose the shot.
+    if (!fs::exists(target, ec)) {
+        fs::create_hard_link(staged, target, ec);
+        if (ec) {  // a file system without hard links (FAT, some shares): a copy, fsynced
+            if (auto st = io::copyFileAtomic(staged, target); !st) return std::unexpected(st.error());
+        }
     }
+    if (auto st = io::fsyncFolder(target.parent_path()); !st) return std::unexpected(st.error());
     model::Project after = m_project;
     after.photos.push_back(p);
     after.nextPhotoId = p.id + 1;
@@ -44,7 +50,10 @@ Expected<int> Session::registerCapture(int view, const fs::path& staged, const s
     change.added.push_back(p.file);
     change.events.push_back(PhotosAdded{view, {p.id}});
     if (auto st = commit(std::move(after), std::move(change)); !st) return std::unexpected(st.error());
-    fs::remove(staged, ec);  // the project holds it now; a leftover is registered by nobody
+    // The project holds it now. Should the removal not reach the disk, the next capture's
+    // recovery finds the same bytes already registered and drops them (CaptureRun::recover).
+    fs::remove(staged, ec);
+    (void)io::fsyncFolder(staged.parent_path());
     return p.id;
 }
 

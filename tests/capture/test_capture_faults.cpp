@@ -123,7 +123,31 @@ TEST(CaptureFaults, CameraVanishingMidTransferIsRedetectedAndCaptureResumes) {
     EXPECT_FALSE(anyPartial(session.folder()));
 }
 
-TEST(CaptureFaults, RawJpegPairFitsTheRawAndKeepsTheJpeg) {
+TEST(CaptureFaults, ACameraBackButHeldByTheFileManagerIsSaidOnceAndTakenWhenFreed) {
+    test::TempDir dir("relume-capture");
+    auto session = test::makeCaptureProject(dir / "p.relume");
+    auto rig = rigWith({{{sceneFile(0)}, Fault::VanishMidTransfer}, {{sceneFile(1)}}});
+    test::CaptureDriver capture(session, test::fakeDriver(rig));
+    ASSERT_TRUE(capture.connect());
+    rig->held = true;  // the desktop mounts it again at the re-plug
+    capture.shoot(std::chrono::milliseconds(0));
+    const auto heldSaid = [&] {
+        int n = 0;
+        for (const auto& e : capture.log().events)
+            if (auto* l = std::get_if<capture::CameraLost>(&e); l && l->error.code == ErrorCode::CameraHeld) ++n;
+        return n;
+    };
+    ASSERT_TRUE(capture.pumpUntil([&] { return heldSaid() > 0; }, 5s));
+    EXPECT_TRUE(contains(std::get<capture::CameraLost>(capture.log().events.back()).error.message, "gio mount -s gphoto2"));
+    capture.pump(300ms);
+    EXPECT_EQ(heldSaid(), 1) << "said once, not at every look";
+    rig->held = false;  // released
+    ASSERT_TRUE(capture.pumpUntil([&] { return capture.log().connected; }, 5s));
+    capture.shoot();
+    EXPECT_EQ(photoNames(session), std::vector<std::string>{test::captureScene().jpegs[1].filename().string()});
+}
+
+TEST(CaptureFaults, RawJpegPairWhoseRawCannotBeFittedFitsTheJpegInstead) {
     test::TempDir dir("relume-capture");
     auto session = test::makeCaptureProject(dir / "p.relume");
     const fs::path raw = fs::path(RELUME_TEST_SOURCE_DIR) / "data/raw/IMG_5952.CR2";
@@ -131,22 +155,25 @@ TEST(CaptureFaults, RawJpegPairFitsTheRawAndKeepsTheJpeg) {
     test::CaptureDriver capture(session, test::fakeDriver(rig));
     ASSERT_TRUE(capture.connect());
     capture.shoot();
-    ASSERT_EQ(session.project().photos.size(), 2u);
+    ASSERT_EQ(session.project().photos.size(), 2u) << "both files of the pair are kept";
     const model::Photo* jpeg = nullptr;
     const model::Photo* cr2 = nullptr;
     for (const auto& p : session.project().photos) (p.originalName.ends_with(".JPG") ? jpeg : cr2) = &p;
     ASSERT_TRUE(jpeg && cr2);
-    EXPECT_EQ(jpeg->role, model::PhotoRole::Skipped);
-    EXPECT_EQ(cr2->role, model::PhotoRole::Fit);
-    ASSERT_EQ(capture.log().skipped.size(), 1u);
-    EXPECT_TRUE(contains(capture.log().skipped[0], "RAW+JPEG")) << capture.log().skipped[0];
-    // The RAW went through LibRaw (decoded; its 3522×2348 frame is not this view's camera).
-    ASSERT_EQ(capture.log().shots.size(), 1u);
+    // The RAW went through LibRaw (decoded; its 3522×2348 frame is not this view's camera) and is
+    // kept, marked; the pair's JPEG is fitted in its stead.
+    ASSERT_EQ(capture.log().shots.size(), 2u);
     const auto& r = capture.log().shots[0];
+    EXPECT_EQ(r.file, "IMG_5952.CR2");
     ASSERT_FALSE(r.status);
     EXPECT_TRUE(contains(r.status.error().message, "3522×2348")) << r.status.error().message;
     EXPECT_EQ(cr2->status, model::PhotoStatus::Failed);
-    EXPECT_TRUE(fs::exists(session.folder() / cr2->file)) << "kept in the project, marked";
+    EXPECT_TRUE(fs::exists(session.folder() / cr2->file));
+    EXPECT_TRUE(capture.log().skipped.empty());
+    EXPECT_EQ(jpeg->role, model::PhotoRole::Fit);
+    ASSERT_TRUE(capture.log().shots[1].status) << capture.log().shots[1].status.error().message;
+    ASSERT_TRUE(jpeg->lightLp);
+    EXPECT_LT(test::angleDeg(*jpeg->lightLp, test::captureScene().truth[0]), test::kSphereLightToleranceDeg);
 }
 
 TEST(CaptureFaults, WithoutACardEachShotIsDeletedOnlyAfterAVerifiedDownload) {

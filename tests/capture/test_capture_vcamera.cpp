@@ -192,6 +192,25 @@ TEST(VirtualCameraCli, ListConfigAndCaptureWithJson) {
     EXPECT_EQ(lastJsonLine(shot.out, "connected")["camera"]["model"], "Nikon DSC D750");
 }
 
+TEST(VirtualCameraCli, AWatchFolderIsTakenFileByFileUpToTheCount) {
+    test::TempDir dir("relume-vcapture-cli");
+    { auto s = test::makeCaptureProject(dir / "p.relume"); }
+    const fs::path in = dir / "card";
+    fs::create_directories(in);
+    const auto& scene = test::captureScene();
+    for (int i = 0; i < 3; ++i) fs::copy_file(scene.jpegs[i], in / scene.jpegs[i].filename());
+    auto r = test::runCli(RELUME_CLI, {"capture", (dir / "p.relume").string(), "--view", "front", "--watch", in.string(),
+                                       "--count", "2", "--json", "--no-suggest"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(lastJsonLine(r.out, "done")["shots"], 2);
+    EXPECT_EQ(lastJsonLine(r.out, "done")["photos"], 2);
+    EXPECT_EQ(lastJsonLine(r.out, "shot")["light"]["status"], "ok");
+    auto s = pipeline::Session::open(dir / "p.relume", {.write = false});
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->project().photos.size(), 2u);
+    EXPECT_EQ(std::distance(fs::directory_iterator(in), fs::directory_iterator()), 3) << "the folder is never changed";
+}
+
 TEST(VirtualCameraCli, NoCameraIsAClearErrorAndTheProjectIsUnchanged) {
     test::TempDir dir("relume-vcapture-cli");
     { auto s = test::makeCaptureProject(dir / "p.relume"); }
