@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <tiffio.h>
 
 #include "io/lp_file.h"
 #include "pipeline/view_setup.h"
@@ -72,6 +74,42 @@ std::vector<unsigned char> paddedJpeg(const fs::path& jpeg, std::size_t size) {
     out.insert(out.end(), in.begin() + 2, in.end());
     EXPECT_EQ(out.size(), size);
     return out;
+}
+
+void writeLinearDng(const fs::path& file, const cv::Mat& linearRgb) {
+    TIFF* t = TIFFOpen(file.c_str(), "w");
+    ASSERT_NE(t, nullptr) << file;
+    const std::uint8_t version[4] = {1, 4, 0, 0};
+    constexpr std::uint16_t kLinearRaw = 34892;
+    TIFFSetField(t, TIFFTAG_SUBFILETYPE, 0);
+    TIFFSetField(t, TIFFTAG_IMAGEWIDTH, linearRgb.cols);
+    TIFFSetField(t, TIFFTAG_IMAGELENGTH, linearRgb.rows);
+    TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 16);
+    TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 3);
+    TIFFSetField(t, TIFFTAG_PHOTOMETRIC, kLinearRaw);
+    TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+    TIFFSetField(t, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
+    TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, linearRgb.rows);
+    TIFFSetField(t, TIFFTAG_MAKE, "Relume");
+    TIFFSetField(t, TIFFTAG_MODEL, "Synthetic");
+    TIFFSetField(t, TIFFTAG_DNGVERSION, version);
+    TIFFSetField(t, TIFFTAG_DNGBACKWARDVERSION, version);
+    TIFFSetField(t, TIFFTAG_UNIQUECAMERAMODEL, "Relume Synthetic");
+    // XYZ (D65) to linear sRGB: the "camera" sees in sRGB primaries, so LibRaw's sRGB output is it.
+    const float xyzToSrgb[9] = {3.2406f, -1.5372f, -0.4986f, -0.9689f, 1.8758f, 0.0415f, 0.0557f, -0.2040f, 1.0570f};
+    TIFFSetField(t, TIFFTAG_COLORMATRIX1, 9, xyzToSrgb);
+    const float neutral[3] = {1, 1, 1};
+    TIFFSetField(t, TIFFTAG_ASSHOTNEUTRAL, 3, neutral);
+    TIFFSetField(t, TIFFTAG_CALIBRATIONILLUMINANT1, 21);  // D65
+    std::vector<std::uint16_t> row(static_cast<std::size_t>(linearRgb.cols) * 3);
+    for (int y = 0; y < linearRgb.rows; ++y) {
+        const auto* in = linearRgb.ptr<cv::Vec3f>(y);
+        for (int x = 0; x < linearRgb.cols; ++x)
+            for (int c = 0; c < 3; ++c)
+                row[3 * x + c] = static_cast<std::uint16_t>(std::lround(std::clamp(in[x][c], 0.0f, 1.0f) * 65535.0f));
+        TIFFWriteScanline(t, row.data(), static_cast<std::uint32_t>(y), 0);
+    }
+    TIFFClose(t);
 }
 
 }  // namespace relume::test

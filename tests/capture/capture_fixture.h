@@ -2,6 +2,7 @@
 // What the capture tests share: a synthetic acquisition (an icosphere beside a chrome sphere, each
 // fit light a JPEG as a camera writes it, with its true light) and a fresh project with its view.
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ constexpr double kSphereLightToleranceDeg = 4.0;
 
 // The angle between two directions, degrees.
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+// A linear DNG (PhotometricInterpretation LinearRaw, 16-bit RGB, the camera's colours linear sRGB)
+// of a linear RGB float image: a RAW file LibRaw decodes back to the same values, for a RAW+JPEG
+// pair whose RAW holds the scene's chrome sphere (the real CR2 of tests/data holds none).
+void writeLinearDng(const std::filesystem::path& file, const cv::Mat& linearRgb);
 
 // The JPEG's bytes with a comment segment after its SOI marker, padded to exactly `size` bytes:
 // every shot served by the virtual camera must keep the size it had when the camera started.

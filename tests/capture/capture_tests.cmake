@@ -1,8 +1,9 @@
 # The tethered capture (lib/capture): a camera that injects faults, the watch folder, RAW, kill -9,
 # and the real libgphoto2 path on its virtual camera.
 add_library(relume_capture_test_support STATIC support/fault_camera.cpp capture/capture_fixture.cpp capture/capture_driver.cpp)
+find_package(TIFF REQUIRED)  # writes the synthetic linear DNG of a RAW+JPEG pair
 target_link_libraries(relume_capture_test_support PUBLIC relume::capture relume_test_support GTest::gtest
-                      PRIVATE opencv_imgcodecs relume_warnings)
+                      PRIVATE opencv_imgcodecs TIFF::TIFF relume_warnings)
 
 add_executable(capture_crash_helper capture/capture_crash_helper.cpp)
 target_link_libraries(capture_crash_helper PRIVATE relume_capture_test_support relume_warnings)

@@ -9,6 +9,7 @@
 #include "capture/capture_driver.h"
 #include "capture/capture_fixture.h"
 #include "capture/staging.h"
+#include "io/image_io.h"
 #include "support/fault_camera.h"
 
 namespace relume {
@@ -145,6 +146,35 @@ TEST(CaptureFaults, ACameraBackButHeldByTheFileManagerIsSaidOnceAndTakenWhenFree
     ASSERT_TRUE(capture.pumpUntil([&] { return capture.log().connected; }, 5s));
     capture.shoot();
     EXPECT_EQ(photoNames(session), std::vector<std::string>{test::captureScene().jpegs[1].filename().string()});
+}
+
+TEST(CaptureFaults, RawJpegPairFitsTheRawAndKeepsTheJpegSkipped) {
+    test::TempDir dir("relume-capture");
+    auto session = test::makeCaptureProject(dir / "p.relume");
+    const auto& scene = test::captureScene();
+    auto linear = io::loadLinearImage(scene.jpegs[0]);
+    ASSERT_TRUE(linear);
+    test::writeLinearDng(dir / "shot.dng", linear->rgb);
+    auto rig = rigWith({{{sceneFile(0, "DSC_0001.JPG"), {"DSC_0001.DNG", test::fileBytes((dir / "shot.dng").string())}}}});
+    test::CaptureDriver capture(session, test::fakeDriver(rig));
+    ASSERT_TRUE(capture.connect());
+    capture.shoot();
+    ASSERT_EQ(session.project().photos.size(), 2u);
+    const model::Photo* jpeg = nullptr;
+    const model::Photo* dng = nullptr;
+    for (const auto& p : session.project().photos) (p.originalName.ends_with(".JPG") ? jpeg : dng) = &p;
+    ASSERT_TRUE(jpeg && dng);
+    ASSERT_EQ(capture.log().shots.size(), 1u) << "only the RAW is processed";
+    const auto& r = capture.log().shots[0];
+    EXPECT_EQ(r.file, "DSC_0001.DNG");
+    ASSERT_TRUE(r.status) << r.status.error().message;
+    EXPECT_EQ(dng->role, model::PhotoRole::Fit);
+    ASSERT_TRUE(dng->lightLp);
+    EXPECT_LT(test::angleDeg(*dng->lightLp, scene.truth[0]), test::kSphereLightToleranceDeg);
+    EXPECT_EQ(jpeg->role, model::PhotoRole::Skipped);
+    EXPECT_FALSE(jpeg->lightLp) << "never lit: not used";
+    ASSERT_EQ(capture.log().skipped.size(), 1u);
+    EXPECT_TRUE(contains(capture.log().skipped[0], "RAW+JPEG")) << capture.log().skipped[0];
 }
 
 TEST(CaptureFaults, RawJpegPairWhoseRawCannotBeFittedFitsTheJpegInstead) {
