@@ -83,6 +83,16 @@ FileOutcome Tether::fetch(const CameraFile& file, const fs::path& project, int v
     return out;
 }
 
+Status Tether::handOver(const CameraFile& file, const fs::path& project, int view,
+                        const std::function<void(FileOutcome)>& onFile) {
+    FileOutcome out = fetch(file, project, view);
+    const bool gone = !out.staged && out.staged.error().code == ErrorCode::CameraGone;
+    Error lost = gone ? out.staged.error() : Error{};
+    onFile(std::move(out));
+    if (gone) return std::unexpected(lost);
+    return {};
+}
+
 Status Tether::collect(bool started, const fs::path& project, int view,
                        const std::function<void(FileOutcome)>& onFile, int maxWaitMs) {
     const auto begin = Clock::now();
@@ -103,11 +113,7 @@ Status Tether::collect(bool started, const fs::path& project, int view,
         lastFile = Clock::now();
         anyFile = true;
         if (!m_seen.insert(e->file.path()).second) continue;  // announced again
-        FileOutcome out = fetch(e->file, project, view);
-        const bool gone = !out.staged && out.staged.error().code == ErrorCode::CameraGone;
-        Error lost = gone ? out.staged.error() : Error{};
-        onFile(std::move(out));
-        if (gone) return std::unexpected(lost);
+        if (auto st = handOver(e->file, project, view, onFile); !st) return st;
         lastFile = Clock::now();  // the download's time is not the camera's silence
     }
     if (started && !anyFile)
@@ -131,11 +137,7 @@ Status Tether::shoot(const fs::path& project, int view, const std::function<void
             return {};
         });
         if (triggered && m_seen.insert(first->path()).second) {
-            FileOutcome out = fetch(*first, project, view);
-            const bool gone = !out.staged && out.staged.error().code == ErrorCode::CameraGone;
-            Error lost = gone ? out.staged.error() : Error{};
-            onFile(std::move(out));
-            if (gone) return std::unexpected(lost);
+            if (auto st = handOver(*first, project, view, onFile); !st) return st;
             return collect(false, project, view, onFile, m_options.quietMs);
         }
     }

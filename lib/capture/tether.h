@@ -62,6 +62,9 @@ public:
 
 private:
     FileOutcome fetch(const CameraFile& file, const std::filesystem::path& project, int view);
+    // Fetches the file and hands the outcome to the client; fails only when the camera went away.
+    Status handOver(const CameraFile& file, const std::filesystem::path& project, int view,
+                    const std::function<void(FileOutcome)>& onFile);
     // Collects files until the camera has been quiet; `started`: a shot is on its way.
     Status collect(bool started, const std::filesystem::path& project, int view,
                    const std::function<void(FileOutcome)>& onFile, int maxWaitMs);
