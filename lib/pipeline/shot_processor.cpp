@@ -47,7 +47,9 @@ ShotReport ShotProcessor::process(int photoId, const Job& job) {
         return r;
     }
     if (!m_session.viewAligned(view)) {
-        r.notes.push_back(m_session.unalignedNote(view, 1, "fit"));
+        std::size_t waiting = 0;  // the view's fit photos, all left out until it is aligned
+        for (const auto& q : m_session.project().photos) waiting += q.view == view && q.role == model::PhotoRole::Fit;
+        r.notes.push_back(m_session.unalignedNote(view, waiting, "fit"));
         return r;
     }
     // The projection's end is the fit's start: the session reports "fitting" then.
