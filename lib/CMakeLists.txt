@@ -1,7 +1,18 @@
 # One static library per module; dependencies point down (see docs/architecture.md "Architecture").
+# The build's version from git, regenerated at every build (cmake/version.cmake); written only
+# when it changes, so a new commit recompiles base/version.cpp alone.
+add_custom_target(relume_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+          -DBASE_VERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/relume_version.inc ${PROJECT_BINARY_DIR}/packaging/version.cmake
+             ${PROJECT_BINARY_DIR}/packaging/changelog.Debian.gz
+  COMMENT "Version from git" VERBATIM)
+
 relume_module(base
-  SOURCES base/job.cpp base/log.cpp base/parallel.cpp
+  SOURCES base/job.cpp base/log.cpp base/parallel.cpp base/version.cpp
   DEPS Threads::Threads)
+target_include_directories(relume_base PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(relume_base relume_version)
 
 relume_module(model
   SOURCES model/camera.cpp model/light.cpp model/mesh.cpp model/project.cpp model/reflectance.cpp

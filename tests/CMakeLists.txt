@@ -37,9 +37,9 @@ target_link_libraries(test_accuracy PRIVATE relume_test_support GTest::gtest_mai
 gtest_discover_tests(test_accuracy PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 
 # The CLI end to end: its exit codes, messages, --json documents and files.
-add_executable(test_cli e2e/test_cli.cpp)
+add_executable(test_cli e2e/test_cli.cpp e2e/test_cli_install.cpp)
 target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings TinyGLTF::TinyGLTF)
-target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
+target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>" RELUME_SOURCE_DATA="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(test_cli relume)
 # `relume demo` and `relume bench` find the sample data through $RELUME_DATA (never a path built in).
 gtest_discover_tests(test_cli PROPERTIES LABELS e2e ENVIRONMENT "RELUME_DATA=${RELUME_TEST_DATA_DIR}" DISCOVERY_TIMEOUT 60)

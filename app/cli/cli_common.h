@@ -62,9 +62,10 @@ int reportError(const Error& e);
 
 void printJson(const nlohmann::json& j);
 
-// The sample data folder (meshes, real captures) of `relume demo` and `relume bench`: $RELUME_DATA,
-// else <prefix>/share/relume/data beside the installed binary; fails saying how to give it.
-Expected<std::filesystem::path> sharedDataFolder();
+// The data folder (meshes, real captures) of `relume demo` and `relume bench` that holds `needed`
+// (a path relative to it): $RELUME_DATA, else <prefix>/share/relume/data beside the binary; fails
+// naming every place it looked and how to give it.
+Expected<std::filesystem::path> dataFolder(const std::string& needed);
 
 // Every command registers itself on the app with a callback that sets the exit code.
 using ExitCode = int;

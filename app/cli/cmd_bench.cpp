@@ -89,7 +89,7 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
     // 2. Lambert + GGX bunny, 40 photos, 8-bit sRGB with a chrome sphere: both models and the
     //    per-vertex constant (mean colour) baseline.
     {
-        auto data = sharedDataFolder();
+        auto data = dataFolder("meshes/bunny/bun_zipper_res2.ply");
         if (!data) return std::unexpected(data.error());
         auto loaded = io::loadMesh(*data / "meshes/bunny/bun_zipper_res2.ply");
         if (!loaded) return std::unexpected(loaded.error());
@@ -113,7 +113,7 @@ Expected<json> runAccuracy(const BenchArgs& a, const GlobalOptions& g) {
     const std::vector<std::string> items = a.quick ? std::vector<std::string>{"item3"}
                                                    : std::vector<std::string>{"item1", "item2", "item3", "item5",
                                                                               "item6", "item8", "item9", "item12"};
-    auto data = sharedDataFolder();
+    auto data = dataFolder("realrti/" + items.front());
     if (!data) return std::unexpected(data.error());
     for (const auto& item : items) {
         for (const auto m : {model::ReflectanceModel::CosCubic, model::ReflectanceModel::Cubic}) {
@@ -183,7 +183,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (!a.json) std::cout << "== alignment (random starts refined by mutual information) ==\n";
         auto device = openDevice(g);  // outlives the experiment
         if (!device) return std::unexpected(device.error());
-        auto data = sharedDataFolder();
+        auto data = dataFolder(a.scene == "synthetic" ? "meshes/bunny/bun_zipper_res2.ply" : "sceaux");
         if (!data) return std::unexpected(data.error());
         AlignBenchArgs args{a.quick, a.json, a.starts, a.photos, a.scene, a.region, a.against, *data,
                             device->context.get()};
@@ -194,7 +194,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
     // The guided-acquisition experiments: minutes of work, only when asked for.
     const fs::path work = a.work.empty() ? fs::temp_directory_path() / "relume-bench" : fs::path(a.work);
     if (a.only == "guide" || a.only == "propagation") {
-        auto data = sharedDataFolder();
+        auto data = dataFolder("meshes/dragon");  // the full scene set: bunny and dragon
         if (!data) return std::unexpected(data.error());
         const GuideBenchArgs guideArgs{a.quick, a.json, a.scene, a.work.empty() ? fs::current_path() : fs::path(a.work),
                                        work, *data, a.maxPhotos, a.lamp};
@@ -216,7 +216,7 @@ Status runBench(const BenchArgs& a, const GlobalOptions& g) {
         if (auto st = runScale(a, g, result); !st) return st;
     if (a.only == "rti") {  // minutes of work: only when asked for
         if (!a.json) std::cout << "== reflectance models on the real RTI sets (RTI protocol) ==\n";
-        auto data = sharedDataFolder();
+        auto data = dataFolder("realrti");
         if (!data) return std::unexpected(data.error());
         RtiBenchArgs args{a.quick, a.json, a.items, work, *data};
         auto rti = runRtiBench(args, makeJob(g));

@@ -1,5 +1,4 @@
 // `relume demo`: the main job end to end on the bundled default sample or on an RTI folder.
-#include <cstdlib>
 #include <iomanip>
 
 #include "cli_common.h"
@@ -9,23 +8,10 @@
 namespace relume::cli {
 namespace fs = std::filesystem;
 
-Expected<fs::path> sharedDataFolder() {
-    std::error_code ec;
-    if (const char* env = std::getenv("RELUME_DATA"); env && *env) {
-        if (!fs::is_directory(env, ec))
-            return fail(ErrorCode::NotFound, std::string("RELUME_DATA is \"") + env + "\", which is not a folder; "
-                                             "set it to the sample data folder (meshes/, realrti/ ...)");
-        return fs::path(env);
-    }
-    // Installed: <prefix>/bin/relume finds <prefix>/share/relume/data.
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "relume" / "data";
-    if (!ec && fs::is_directory(installed, ec)) return installed;
-    return fail(ErrorCode::NotFound, "no sample data: set RELUME_DATA to the sample data folder (meshes/, realrti/ ...; "
-                                     "the source tree's is ../shared/data), or install it under " + installed.string());
-}
-
 namespace {
+
+// The demo's default object, the one sample that ships (data/README.md).
+constexpr const char* kDemoMesh = "meshes/bunny/bun_zipper_res2.ply";
 
 struct DemoArgs {
     std::string rti, out = "relume-demo", mesh, model = "cos-cubic";
@@ -37,9 +23,9 @@ Status runDemo(const DemoArgs& a, const GlobalOptions& g) {
     lab::DemoOptions o;
     o.out = a.out;
     if (a.mesh.empty()) {
-        auto data = sharedDataFolder();
+        auto data = dataFolder(kDemoMesh);
         if (!data) return std::unexpected(data.error());
-        o.mesh = *data / "meshes/bunny/bun_zipper.ply";
+        o.mesh = *data / kDemoMesh;
     } else {
         o.mesh = a.mesh;
     }

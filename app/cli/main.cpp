@@ -4,6 +4,8 @@
 #include <iostream>
 
 #include "base/log.h"
+#include "base/version.h"
+#include "pipeline/compute_device.h"
 #include "cli_common.h"
 
 namespace {
@@ -23,7 +25,14 @@ int main(int argc, char** argv) {
         "Lights (--light, .lp) are in the view's camera frame: x right, y up, z towards the camera.",
         "relume"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", "relume 0.1.0");
+    // The version, the commit it was built from, and where GPU-capable work would run here.
+    app.set_version_flag("--version", [] {
+        auto device = pipeline::selectDevice(pipeline::DeviceKind::Auto);
+        std::string compute = device ? device->description : "CPU";
+        if (device && !device->notice.empty()) compute += " (" + device->notice + ")";
+        if (!device) compute += " (" + device.error().message + ")";
+        return "relume " + version::describe() + "\ncompute: " + compute;
+    }, "print the version, its commit and the compute device found, and exit");
     cli::GlobalOptions global;
     app.add_option("--threads", global.threads, "worker threads (0: one per core)")->check(CLI::NonNegativeNumber);
     app.add_flag("--quiet", global.quiet, "no progress on stderr");

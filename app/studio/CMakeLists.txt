@@ -15,14 +15,14 @@ add_library(relume_studio_app STATIC
   panels/capture_panel.cpp panels/clipping.cpp)
 set_target_properties(relume_studio_app PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(relume_studio_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(relume_studio_app PUBLIC RELUME_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relume_studio_app
   PUBLIC relume::pipeline relume::capture Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets Qt6::Concurrent
   PRIVATE relume_warnings)
 
-add_executable(relume-studio main.cpp)
+add_executable(relume-studio main.cpp display_guard.cpp)
 target_link_libraries(relume-studio PRIVATE relume_studio_app relume_warnings)
-install(TARGETS relume-studio RUNTIME DESTINATION bin)
+set_target_properties(relume-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS relume-studio RUNTIME DESTINATION bin COMPONENT studio)
 
 # The studio's benchmark (docs/benchmarks.md "Studio"): not installed, not part of the product.
 if(RELUME_BUILD_TESTS)

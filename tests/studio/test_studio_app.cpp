@@ -110,6 +110,46 @@ TEST(StudioViewport, EqualsRelumeRenderForTheSameCameraAndLight) {
     EXPECT_LE(d.shareAbove, 0.01);
 }
 
+// Without OpenGL 4.3 (Mesa told to offer 3.3 at most) the studio says so and draws with the CPU
+// renderer, the same frame as `relume render`.
+TEST(StudioViewport, WithoutOpenGL43SaysSoAndTheCpuRendererDrawsTheSameFrame) {
+    test::TempDir dir("relume-studio-gl33");
+    const fs::path project = cliProject(dir);
+    const fs::path ref = dir / "ref.png", shot = test::artefactFolder() / "viewport_gl33.png";
+    ASSERT_EQ(test::runRelume({"render", project.string(), "--view", "0", "--light", "0.3,0.4,0.87", "--out", ref.string()}).exitCode, 0);
+    const test::ScopedEnv gl33("MESA_GL_VERSION_OVERRIDE", "3.3");
+    const auto r = test::runCli(RELUME_STUDIO, {project.string(), "--light", "0.3,0.4,0.87", "--screenshot", shot.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.err.find("the display gives OpenGL 3.3, not the 4.3 core profile"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("cpu renderer"), std::string::npos) << r.out;
+    const auto d = test::compareOnObject(QImage(QString::fromStdString(shot.string())), QImage(QString::fromStdString(ref.string())), 8);
+    EXPECT_GT(d.pixels, 5000u);
+    EXPECT_LE(d.mean, 2.0);
+    EXPECT_LE(d.shareAbove, 0.01);
+}
+
+// Started with no display, the studio says what to do (exit 2) instead of Qt's abort and core
+// dump; --help and --version need no display.
+TEST(StudioStartup, WithoutADisplaySaysWhatToDoAndHelpStillWorks) {
+    const test::ScopedEnv noX("DISPLAY", nullptr), noWayland("WAYLAND_DISPLAY", nullptr), noPlatform("QT_QPA_PLATFORM", nullptr);
+    const auto r = test::runCli(RELUME_STUDIO, {});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("there is no display to open a window on"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("relume render"), std::string::npos) << r.err;
+    const auto help = test::runCli(RELUME_STUDIO, {"--help"});
+    EXPECT_EQ(help.exitCode, 0) << help.err;
+    EXPECT_NE(help.out.find("--screenshot"), std::string::npos) << help.out;
+    const auto version = test::runCli(RELUME_STUDIO, {"--version"});
+    EXPECT_EQ(version.exitCode, 0) << version.err;
+    EXPECT_NE(version.out.find("Relume Studio 0."), std::string::npos) << version.out;
+    EXPECT_NE(version.out.find("(commit "), std::string::npos) << version.out;
+    // A display that is named but cannot be reached.
+    const test::ScopedEnv gone("DISPLAY", ":97");
+    const auto unreachable = test::runCli(RELUME_STUDIO, {});
+    EXPECT_EQ(unreachable.exitCode, 2) << unreachable.err;
+    EXPECT_NE(unreachable.err.find("the display cannot be opened (DISPLAY=:97"), std::string::npos) << unreachable.err;
+}
+
 TEST(StudioViewport, DrawsEveryDisplayModeAndKeepsAScreenshotOfEach) {
     test::TempDir dir("relume-studio-modes");
     const fs::path project = cliProject(dir);

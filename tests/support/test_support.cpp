@@ -1,5 +1,8 @@
 #include "support/test_support.h"
 
+#include <cstdio>
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
@@ -38,9 +41,41 @@ model::Camera sceauxCamera(int image) {
     return (*cameras)[static_cast<std::size_t>(image)];
 }
 
+ScopedEnv::ScopedEnv(const char* name, const char* value) : m_name(name) {
+    if (const char* old = std::getenv(name)) m_old = old;
+    if (value) ::setenv(name, value, 1);
+    else ::unsetenv(name);
+}
+
+ScopedEnv::~ScopedEnv() {
+    if (m_old) ::setenv(m_name.c_str(), m_old->c_str(), 1);
+    else ::unsetenv(m_name.c_str());
+}
+
+ScopedCwd::ScopedCwd(const fs::path& to) : m_old(fs::current_path()) { fs::current_path(to); }
+
+ScopedCwd::~ScopedCwd() {
+    std::error_code ec;
+    fs::current_path(m_old, ec);
+}
+
 fs::path dataPath(const std::string& relative) {
     const fs::path p = fs::path(RELUME_TEST_DATA_DIR) / relative;
-    EXPECT_TRUE(fs::exists(p)) << "test data missing: " << p << " (shared/data must sit beside the source tree)";
+    if (fs::exists(p)) return p;
+    const char* ci = std::getenv("CI");
+    const bool underCi = ci && std::string(ci) == "true";
+    // Outside CI, a clone without the shared data skips the tests that need it. gtest cannot skip
+    // from a helper, so when ctest runs this one test (as it runs each), the process ends here with
+    // gtest's skip marker, which ctest reads (SKIP_REGULAR_EXPRESSION of gtest_discover_tests).
+    if (!underCi && ::testing::UnitTest::GetInstance()->test_to_run_count() == 1) {
+        std::printf("[  SKIPPED ] needs the shared data %s, which is absent (shared/data/README.md: a folder "
+                    "beside the source tree; under CI=true its absence fails)\n", p.string().c_str());
+        std::fflush(stdout);
+        std::_Exit(0);
+    }
+    ADD_FAILURE() << "test data missing: " << p << " (the shared data folder must sit beside the source tree"
+                  << (underCi ? "; CI must have it" : "; run the tests through ctest to have such tests skipped")
+                  << ")";
     return p;
 }
 

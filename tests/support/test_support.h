@@ -2,6 +2,7 @@
 // Helpers for tests: temporary folders, the shared real data, folder snapshots (to prove that a
 // failed command left a project exactly as it was) and running the CLI.
 #include <filesystem>
+#include <optional>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,6 +27,31 @@ public:
 
 private:
     std::filesystem::path m_path;
+};
+
+// Sets an environment variable (or unsets it, given nullptr) for a scope, and restores it after.
+class ScopedEnv {
+public:
+    ScopedEnv(const char* name, const char* value);
+    ~ScopedEnv();
+    ScopedEnv(const ScopedEnv&) = delete;
+    ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+private:
+    std::string m_name;
+    std::optional<std::string> m_old;
+};
+
+// This process's working folder for a scope (`relume demo` writes into ./relume-demo).
+class ScopedCwd {
+public:
+    explicit ScopedCwd(const std::filesystem::path& to);
+    ~ScopedCwd();
+    ScopedCwd(const ScopedCwd&) = delete;
+    ScopedCwd& operator=(const ScopedCwd&) = delete;
+
+private:
+    std::filesystem::path m_old;
 };
 
 // A path under shared/data; fails the current test (with the path) when it does not exist.
