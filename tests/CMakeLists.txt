@@ -7,7 +7,9 @@ set(RELUME_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 add_library(relume_test_support STATIC support/test_support.cpp)
 target_include_directories(relume_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relume_test_support PUBLIC relume::lab GTest::gtest PRIVATE relume_warnings)
-target_compile_definitions(relume_test_support PUBLIC RELUME_TEST_DATA_DIR="${RELUME_TEST_DATA_DIR}")
+# ... and the sample that ships in the source tree (data/), which every clone has.
+target_compile_definitions(relume_test_support PUBLIC RELUME_TEST_DATA_DIR="${RELUME_TEST_DATA_DIR}"
+                           RELUME_SAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 add_executable(test_unit
   unit/test_lp_file.cpp unit/test_light_frames.cpp unit/test_camera_json.cpp
@@ -39,7 +41,7 @@ gtest_discover_tests(test_accuracy PROPERTIES LABELS e2e DISCOVERY_TIMEOUT 60)
 # The CLI end to end: its exit codes, messages, --json documents and files.
 add_executable(test_cli e2e/test_cli.cpp e2e/test_cli_install.cpp)
 target_link_libraries(test_cli PRIVATE relume_test_support GTest::gtest_main relume_warnings TinyGLTF::TinyGLTF)
-target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>" RELUME_SOURCE_DATA="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(test_cli PRIVATE RELUME_CLI="$<TARGET_FILE:relume>")
 add_dependencies(test_cli relume)
 # `relume demo` and `relume bench` find the sample data through $RELUME_DATA (never a path built in).
 gtest_discover_tests(test_cli PROPERTIES LABELS e2e ENVIRONMENT "RELUME_DATA=${RELUME_TEST_DATA_DIR}" DISCOVERY_TIMEOUT 60)

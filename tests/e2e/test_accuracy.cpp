@@ -35,7 +35,7 @@ TEST(Accuracy, ExactCubicIsRecovered) {
 
 TEST(Accuracy, CosCubicBeatsTheMeanColourOnLambertGgx) {
     test::TempDir dir;
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    auto loaded = io::loadMesh(test::samplePath("meshes/bunny/bun_zipper_res2.ply"));
     ASSERT_TRUE(loaded);
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
     lab::SyntheticExperiment e{"ggx", &loaded->mesh, &material, {}};
@@ -128,7 +128,7 @@ TEST(Accuracy, TwoViewsPredictEachViewWithinOneDbOfThatViewAlone) {
     // View dependence: one model fitted on two viewpoints 30° apart predicts each view's control
     // photos within 1 dB of a model fitted on that view alone (both chosen by `auto`).
     test::TempDir dir;
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    auto loaded = io::loadMesh(test::samplePath("meshes/bunny/bun_zipper_res2.ply"));
     ASSERT_TRUE(loaded);
     const auto material = synth::LambertGgxMaterial::procedural(loaded->mesh);
     synth::AcquisitionSpec a;

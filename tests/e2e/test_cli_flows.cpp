@@ -41,7 +41,7 @@ constexpr double kFlowToleranceDb = 0.2;
 
 struct FlowScene {
     test::TempDir dir{"relume-flows"};
-    fs::path meshFile = test::dataPath("meshes/bunny/bun_zipper_res2.ply");
+    fs::path meshFile = test::samplePath("meshes/bunny/bun_zipper_res2.ply");
     model::Mesh mesh;
     synth::AcquisitionFiles files;
     fs::path pairs, perturbed;

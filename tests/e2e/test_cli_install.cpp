@@ -39,7 +39,7 @@ TEST(CliInstall, AnInstalledTreeRunsTheDemoInAnEmptyFolderWithNoSourceTreeAround
     test::TempDir dir("relume-installed");
     const fs::path prefix = barePrefix(dir / "usr");
     fs::create_directories(prefix / "share" / "relume");
-    fs::copy(RELUME_SOURCE_DATA, prefix / "share" / "relume" / "data", fs::copy_options::recursive);
+    fs::copy(RELUME_SAMPLE_DATA_DIR, prefix / "share" / "relume" / "data", fs::copy_options::recursive);
     fs::create_directories(dir / "work");
     const test::ScopedEnv noData("RELUME_DATA", nullptr);
     const test::ScopedCwd cwd(dir / "work");

@@ -55,7 +55,7 @@ struct Scene {
 };
 
 Scene bunny(int width, int height) {
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    auto loaded = io::loadMesh(test::samplePath("meshes/bunny/bun_zipper_res2.ply"));
     EXPECT_TRUE(loaded);
     Scene s{std::move(loaded->mesh), {}, Eigen::Vector3d(0.5, 0.6, 0.62).normalized(), {}};
     s.camera = synth::frameMesh(s.mesh, Eigen::Vector3d(0.2, 0.1, 1).normalized(), {0, 1, 0}, width, height, 30, 0.9);

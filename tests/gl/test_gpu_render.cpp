@@ -72,7 +72,7 @@ TEST(GpuRender, ReadsTheGpuFittersCoefficientsWithoutARoundTrip) {
     auto renderer = render::GpuRelightRenderer::create(ctx);
     auto fitter = fit::GpuFitter::create(ctx);
     ASSERT_TRUE(renderer && fitter);
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    auto loaded = io::loadMesh(test::samplePath("meshes/bunny/bun_zipper_res2.ply"));
     ASSERT_TRUE(loaded);
     const model::Mesh& mesh = loaded->mesh;
     const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);
@@ -153,7 +153,7 @@ TEST(GpuSuggest, ScoresTheCandidatesAsTheCpu) {
     RELUME_REQUIRE_GL(ctx);
     auto scorer = suggest::GpuScorer::create(ctx);
     ASSERT_TRUE(scorer) << scorer.error().message;
-    auto loaded = io::loadMesh(test::dataPath("meshes/bunny/bun_zipper_res2.ply"));
+    auto loaded = io::loadMesh(test::samplePath("meshes/bunny/bun_zipper_res2.ply"));
     ASSERT_TRUE(loaded);
     const model::Mesh& mesh = loaded->mesh;
     const auto camera = synth::frameMesh(mesh, {0, 0, 1}, {0, 1, 0}, 240, 180, 30, 0.9);

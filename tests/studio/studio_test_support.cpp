@@ -20,7 +20,7 @@ const DemoAcquisition& demoAcquisition() {
         static TempDir dir("relume-studio-demo");
         lab::DemoOptions options;
         options.out = dir / "demo";
-        options.mesh = dataPath("meshes/bunny/bun_zipper.ply");
+        options.mesh = samplePath("meshes/bunny/bun_zipper_res2.ply");  // the demo's own sample: every clone has it
         options.fitPhotos = 16;
         options.controlPhotos = 3;
         options.width = 320;

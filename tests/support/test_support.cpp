@@ -59,6 +59,8 @@ ScopedCwd::~ScopedCwd() {
     fs::current_path(m_old, ec);
 }
 
+fs::path samplePath(const std::string& relative) { return fs::path(RELUME_SAMPLE_DATA_DIR) / relative; }
+
 fs::path dataPath(const std::string& relative) {
     const fs::path p = fs::path(RELUME_TEST_DATA_DIR) / relative;
     if (fs::exists(p)) return p;

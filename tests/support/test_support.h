@@ -54,6 +54,9 @@ private:
     std::filesystem::path m_old;
 };
 
+// A path under the sample data that ships in the source tree (data/, data/README.md).
+std::filesystem::path samplePath(const std::string& relative);
+
 // A path under shared/data; fails the current test (with the path) when it does not exist.
 std::filesystem::path dataPath(const std::string& relative);
 
