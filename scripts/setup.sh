@@ -10,7 +10,7 @@ packages=(
   libgl1-mesa-dri libegl-mesa0 xvfb xauth libgtest-dev libgmock-dev libbenchmark-dev
   libraw-dev libxkbcommon-dev libcli11-dev libexif-dev libxml2-dev libopencv-contrib-dev
   libltdl-dev dpkg-dev libtiff-dev
-  help2man librsvg2-bin file fakeroot lintian desktop-file-utils appstream
+  help2man librsvg2-bin file fakeroot lintian desktop-file-utils appstream man-db
 )
 
 missing=()

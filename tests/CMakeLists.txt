@@ -49,6 +49,12 @@ gtest_discover_tests(test_cli PROPERTIES LABELS e2e ENVIRONMENT "RELUME_DATA=${R
 add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_check.sh)
 set_tests_properties(architecture PROPERTIES LABELS unit)
 
+# The desktop entry and AppStream metadata as the packages carry them, and a man page per command
+# (scripts/package checks the packages themselves: lintian, validate-tree, install and purge).
+add_test(NAME packaging_metadata COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging_check.sh ${PROJECT_SOURCE_DIR}
+         ${CMAKE_BINARY_DIR} $<TARGET_FILE:relume>)
+set_tests_properties(packaging_metadata PROPERTIES LABELS unit)
+
 # Camera import/export through the CLI (adds its sources to test_cli).
 include(e2e/camera_cli_tests.cmake)
 include(e2e/align_cli_tests.cmake)
