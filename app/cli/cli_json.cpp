@@ -47,6 +47,7 @@ json projectInfoJson(const pipeline::Session& s) {
                      {"role", model::roleName(ph.role)},
                      {"status", model::statusName(ph.status)},
                      {"message", ph.message},
+                     {"file_present", std::filesystem::is_regular_file(s.folder() / ph.file)},
                      {"light_world", nullptr}};
         addLightFields(item, p, ph);
         photos.push_back(item);

@@ -203,7 +203,19 @@ Status runInfo(const InfoArgs& a, const GlobalOptions& g) {
             std::cout << " light az " << std::lround(ph["azimuth_deg"].get<double>()) << "° el "
                       << std::lround(ph["elevation_deg"].get<double>()) << "°";
         if (!ph["message"].get<std::string>().empty()) std::cout << " — " << ph["message"].get<std::string>();
+        if (!ph["file_present"].get<bool>()) std::cout << " — its file " << ph["path"].get<std::string>() << " is missing";
         std::cout << "\n";
+    }
+    // A photo whose file is gone cannot be projected again (a new cache, a new model): say so.
+    std::vector<std::string> missing;
+    for (const auto& ph : j["photos"])
+        if (!ph["file_present"].get<bool>()) missing.push_back(std::to_string(ph["id"].get<int>()));
+    if (!missing.empty()) {
+        std::string ids;
+        for (const auto& id : missing) ids += (ids.empty() ? "" : " ") + id;
+        std::cerr << "relume: warning: " << missing.size() << " photo file(s) missing from " << a.project
+                  << " (photos " << ids << "): restore them from a copy of the project folder, or remove the photos ("
+                  << "relume photo remove " << a.project << " " << ids << ")\n";
     }
     return {};
 }

@@ -40,7 +40,17 @@ Expected<LoadedMesh> loadMesh(const fs::path& path) {
     if (!fs::exists(path, ec)) return fail(name + ": file not found");
     if (!isSupportedMeshExtension(path))
         return fail(name + ": unsupported mesh format (use PLY, OBJ, OFF or STL)");
-    if (fs::file_size(path, ec) == 0) return fail(name + ": the file is empty");
+    const auto bytes = fs::file_size(path, ec);
+    if (bytes == 0) return fail(name + ": the file is empty");
+    // A header may claim more than the file holds (a hostile or truncated file): the reader would
+    // reserve memory for it before reading a vertex. Every vertex takes at least 3 bytes (three
+    // binary chars; "0 0 0\n" in ASCII).
+    const auto declared = declaredVertexCount(path);
+    if (declared && *declared > bytes / 3)
+        return fail(name + ": the file declares " + std::to_string(*declared) + " vertices, more than its " +
+                    std::to_string(bytes) + " bytes can hold (corrupt or truncated)");
+    if (declared)
+        if (auto bad = badObjFaceIndex(path, *declared); !bad.empty()) return fail(name + ": " + bad);
 
     OMesh om;
     om.request_vertex_normals();
@@ -48,7 +58,14 @@ Expected<LoadedMesh> loadMesh(const fs::path& path) {
     // OpenMesh prints its own diagnostics on std::cerr; we report ours instead.
     omerr().disable();
     omout().disable();
-    const bool ok = OpenMesh::IO::read_mesh(om, name, opt);
+    bool ok = false;
+    try {
+        ok = OpenMesh::IO::read_mesh(om, name, opt);
+    } catch (const std::bad_alloc&) {
+        omerr().enable();
+        return fail(name + ": not enough memory to read the mesh (" +
+                    (declared ? std::to_string(*declared) + " vertices declared" : std::string("its size")) + ")");
+    }
     omerr().enable();
     if (!ok) return fail(name + ": cannot read the mesh (corrupt, truncated or not a mesh file)");
     if (om.n_vertices() == 0) return fail(name + ": the mesh has no vertices");
@@ -124,6 +141,35 @@ Expected<LoadedMesh> loadMesh(const fs::path& path) {
     }
     if (!out.report.normalsFromFile) model::computeAreaWeightedNormals(mesh);
     return out;
+}
+
+std::string badObjFaceIndex(const fs::path& path, std::size_t vertices) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".obj") return {};
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    const long long n = static_cast<long long>(vertices);
+    for (std::size_t number = 1; std::getline(in, line); ++number) {
+        if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+        std::istringstream ls(line.substr(2));
+        std::string corner;
+        while (ls >> corner) {
+            long long index = 0;
+            try {
+                index = std::stoll(corner.substr(0, corner.find('/')));
+            } catch (...) {
+                return "line " + std::to_string(number) + ": \"" + corner + "\" is not a vertex index";
+            }
+            // OBJ counts from 1, or from the end with negative indices (-1 the last vertex so far;
+            // checked against all vertices here, which is what a file that lists them first means).
+            if (index == 0 || index > n || index < -n)
+                return "line " + std::to_string(number) + ": face index " + std::to_string(index) +
+                       " is out of range (the file has " + std::to_string(vertices) + " vertices: 1…" +
+                       std::to_string(vertices) + ", or -1…-" + std::to_string(vertices) + " from the end)";
+        }
+    }
+    return {};
 }
 
 std::optional<std::size_t> declaredVertexCount(const fs::path& path) {

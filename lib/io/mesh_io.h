@@ -32,6 +32,10 @@ Expected<LoadedMesh> loadMesh(const std::filesystem::path& path);
 // The vertex count the file declares (PLY, OFF) or lists (OBJ); nullopt for STL or when unknown.
 std::optional<std::size_t> declaredVertexCount(const std::filesystem::path& path);
 
+// For an OBJ with `vertices` vertices: the first face corner that names no vertex ("line 7: face
+// index 99999 is out of range ..."), or empty when every index is valid (and for other formats).
+std::string badObjFaceIndex(const std::filesystem::path& path, std::size_t vertices);
+
 bool isSupportedMeshExtension(const std::filesystem::path& path);
 
 }  // namespace relume::io

@@ -37,6 +37,16 @@ json colorCorrectionToJson(const model::ColorCorrection& c) {
 
 namespace {
 
+// nlohmann's message without its "[json.exception.out_of_range.403] " prefix, which means nothing
+// to a user: "key 'views' not found", "type must be number, but is string".
+std::string jsonProblem(const json::exception& e) {
+    std::string m = e.what();
+    const auto close = m.find("] ");
+    if (m.starts_with("[json.exception.") && close != std::string::npos) m = m.substr(close + 2);
+    return m;
+}
+
+
 Expected<model::ColorCorrection> colorCorrectionFromJson(const json& j) {
     model::ColorCorrection c;
     try {
@@ -64,7 +74,7 @@ Expected<model::ColorCorrection> colorCorrectionFromJson(const json& j) {
             c.chartCorners[k] = Eigen::Vector2f(corners[k].at(0).get<float>(), corners[k].at(1).get<float>());
         c.maskChart = j.value("mask_chart", false);
     } catch (const json::exception& e) {
-        return fail(std::string("the colour correction is malformed: ") + e.what());
+        return fail(std::string("the colour correction is malformed: ") + jsonProblem(e));
     }
     if (!c.matrix.allFinite() || !c.offset.allFinite() || !(c.gamma.minCoeff() > 0))
         return fail("the colour correction is not finite (or has a gamma that is not positive)");
@@ -87,7 +97,7 @@ Expected<model::SphereOutline> sphereFromJson(const json& j) {
             return fail("a sphere outline needs a finite centre and positive radii");
         return o;
     } catch (const json::exception& e) {
-        return fail(std::string("a sphere outline is malformed: ") + e.what());
+        return fail(std::string("a sphere outline is malformed: ") + jsonProblem(e));
     }
 }
 
@@ -120,6 +130,7 @@ Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vecto
         p.file = j.at("file").get<std::string>();
         p.originalName = j.value("original", fs::path(p.file).filename().string());
         p.view = j.at("view").get<int>();
+        if (p.id < 1) return fail("photo " + std::to_string(p.id) + ": photo ids are positive integers");
         if (auto st = checkInsideProject(p.file, "photo " + std::to_string(p.id) + ": its file"); !st)
             return std::unexpected(st.error());
         if (p.view < 0 || static_cast<std::size_t>(p.view) >= views.size())
@@ -148,6 +159,11 @@ Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vecto
         if (!source || !lightStatus) return fail("photo " + std::to_string(p.id) + ": unknown light source or status");
         p.lightSource = *source;
         p.lightStatus = *lightStatus;
+        // A light that is "ok" from a source must be there: without it the photo would silently
+        // wait (or, once projected, be fitted under a light nobody gave).
+        if (p.lightSource != model::LightSource::None && p.lightStatus == model::LightStatus::Ok && !p.lightLp)
+            return fail("photo " + std::to_string(p.id) + ": its light (from " + model::lightSourceName(p.lightSource) +
+                        ") is marked ok but the manifest holds no direction (\"light_lp\")");
         p.lightConfidence = j.value("light_confidence", 1.0);
         p.lightMessage = j.value("light_message", "");
         auto role = model::parseRole(j.value("role", "fit"));
@@ -158,7 +174,7 @@ Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vecto
         p.status = *status;
         p.message = j.value("message", "");
     } catch (const json::exception& e) {
-        return fail(std::string("a photo entry is malformed: ") + e.what());
+        return fail(std::string("a photo entry is malformed: ") + jsonProblem(e));
     }
     return p;
 }
@@ -211,6 +227,10 @@ Expected<model::Project> projectFromJson(const json& j, bool readNewer) {
         for (const auto& ph : j.at("photos")) {
             auto photo = photoFromJson(ph, p.schemaVersion, p.views);
             if (!photo) return std::unexpected(photo.error());
+            for (const auto& other : p.photos)
+                if (other.id == photo->id)
+                    return fail("two photos have id " + std::to_string(photo->id) + " (" + other.file + " and " +
+                                photo->file + "): ids must be unique");
             p.photos.push_back(*photo);
         }
         const json s = j.value("settings", json::object());
@@ -253,7 +273,7 @@ Expected<model::Project> projectFromJson(const json& j, bool readNewer) {
         }
         p.nextPhotoId = j.value("next_photo_id", 1);
     } catch (const json::exception& e) {
-        return fail(std::string("the manifest is malformed: ") + e.what());
+        return fail(std::string("the manifest is malformed: ") + jsonProblem(e));
     }
     for (const auto& ph : p.photos) p.nextPhotoId = std::max(p.nextPhotoId, ph.id + 1);
     return p;

@@ -386,3 +386,20 @@ TEST(Cli, DemoRunsOnTheBundledSampleAndOnRti) {
     test::writeText(a.dir / "precious" / "thesis.txt", "do not delete");
     expectRefused({"demo", "--out", (a.dir / "precious").string()}, a.dir / "precious", "not an earlier demo output");
 }
+
+// A photo file deleted behind Relume's back is reported by `info`, text and JSON, with what to do.
+TEST(Cli, InfoReportsAPhotoWhoseFileIsMissing) {
+    const fs::path p = makeProject("missing-photo.relume");
+    auto before = relumeJson({"info", p.string(), "--json"});
+    const std::string path = before["photos"][1]["path"].get<std::string>();
+    EXPECT_TRUE(before["photos"][1]["file_present"].get<bool>());
+    fs::remove(p / path);
+    const auto text = runRelume({"info", p.string()});
+    EXPECT_EQ(text.exitCode, 0) << text.err;
+    EXPECT_NE(text.out.find("its file " + path + " is missing"), std::string::npos) << text.out;
+    EXPECT_NE(text.err.find("1 photo file(s) missing"), std::string::npos) << text.err;
+    EXPECT_NE(text.err.find("relume photo remove"), std::string::npos) << text.err;
+    auto after = relumeJson({"info", p.string(), "--json"});
+    EXPECT_FALSE(after["photos"][1]["file_present"].get<bool>());
+    EXPECT_TRUE(after["photos"][0]["file_present"].get<bool>());
+}

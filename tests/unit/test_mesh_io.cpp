@@ -98,3 +98,30 @@ TEST(MeshIo, BadMeshesGiveClearErrors) {
     test::writeText(dir / "m.xyz", "1 2 3\n");
     expectError(dir / "m.xyz", "unsupported");
 }
+
+// Hostile headers and indices (issue "Reliability": found by trying): refused before any memory is
+// reserved for them, with the number that is wrong.
+TEST(MeshIo, AHeaderClaimingABillionVerticesOrAFaceNamingNoVertexIsRefused) {
+    test::TempDir dir;
+    test::writeText(dir / "huge.ply",
+                    "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                        std::string(64, '\0'));
+    auto huge = io::loadMesh(dir / "huge.ply");
+    ASSERT_FALSE(huge);
+    EXPECT_NE(huge.error().message.find("declares 1000000000 vertices, more than its"), std::string::npos)
+        << huge.error().message;
+    for (const char* index : {"99999", "0", "-7"}) {
+        test::writeText(dir / "bad.obj", std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 ") + index + "\n");
+        auto bad = io::loadMesh(dir / "bad.obj");
+        ASSERT_FALSE(bad) << index;
+        EXPECT_NE(bad.error().message.find(std::string("line 5: face index ") + index + " is out of range (the file has 3 vertices"),
+                  std::string::npos)
+            << bad.error().message;
+    }
+    // Valid relative indices and v/vt/vn corners still load.
+    test::writeText(dir / "good.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf -3 -2 -1\n");
+    auto good = io::loadMesh(dir / "good.obj");
+    ASSERT_TRUE(good) << good.error().message;
+    EXPECT_EQ(good->mesh.triangles.size(), 2u);
+}

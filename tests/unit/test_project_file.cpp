@@ -167,3 +167,45 @@ TEST(ProjectFile, PathsAndNamesFromTheManifestStayInsideTheProject) {
     twice["views"].push_back(twice["views"][0]);
     refused(twice, "two views are named");
 }
+
+// Hand-edited manifests (issue "Reliability": found by trying): each refused, naming what is wrong,
+// where they were accepted and a photo silently dropped or left without its light.
+TEST(ProjectFile, DuplicatedOrNegativeIdsAPhotoWithoutItsLightAndMissingKeysAreRefused) {
+    test::TempDir dir;
+    auto good = io::projectToJson(sampleProject());
+    auto refused = [&](nlohmann::json j, const std::string& text) {
+        test::writeText(dir / "project.json", j.dump());
+        auto p = io::loadProject(dir.path());
+        ASSERT_FALSE(p) << text;
+        EXPECT_NE(p.error().message.find(text), std::string::npos) << p.error().message;
+        EXPECT_EQ(p.error().message.find("[json.exception"), std::string::npos) << p.error().message;
+    };
+    auto twice = good;
+    twice["photos"].push_back(twice["photos"][0]);
+    twice["photos"][1]["file"] = "photos/0007_b.jpg";
+    refused(twice, "two photos have id 7 (photos/0007_a.jpg and photos/0007_b.jpg): ids must be unique");
+    for (int id : {-5, 0}) {
+        auto negative = good;
+        negative["photos"][0]["id"] = id;
+        refused(negative, "photo " + std::to_string(id) + ": photo ids are positive integers");
+    }
+    auto noLight = good;
+    noLight["photos"][0]["light_source"] = "lp";
+    noLight["photos"][0].erase("light_lp");
+    refused(noLight, "photo 7: its light (from lp) is marked ok but the manifest holds no direction");
+    auto noViews = good;
+    noViews.erase("views");
+    refused(noViews, "the manifest is malformed: key 'views' not found");
+    auto wrongType = good;
+    wrongType["photos"][0]["view"] = "front";
+    refused(wrongType, "a photo entry is malformed: type must be number");
+    // A photo whose sphere gave no light keeps waiting, as before.
+    auto failed = good;
+    failed["photos"][0]["light_source"] = "sphere";
+    failed["photos"][0]["light_status"] = "failed";
+    failed["photos"][0].erase("light_lp");
+    test::writeText(dir / "project.json", failed.dump());
+    auto waiting = io::loadProject(dir.path());
+    ASSERT_TRUE(waiting) << waiting.error().message;
+    EXPECT_FALSE(waiting->photos[0].lightLp);
+}
