@@ -1,6 +1,9 @@
 // Model commands: fit, render, validate, export, coverage.
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <optional>
 
@@ -21,6 +24,20 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// Whether `file` can be written, found by opening it for appending (a file made by the probe is
+// removed again): a clear error before any work, naming the option and the system's reason.
+Status checkWritable(const fs::path& file, const std::string& option) {
+    std::error_code ec;
+    if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);  // as the command would
+    const bool existed = fs::exists(file, ec);
+    errno = 0;
+    if (!std::ofstream(file, std::ios::app | std::ios::binary))
+        return fail(option + " " + file.string() + ": cannot write there (" +
+                    (errno ? std::string(std::strerror(errno)) : std::string("not writable")) + ")");
+    if (!existed) fs::remove(file, ec);
+    return {};
+}
 
 struct FitArgs {
     std::string project, model, domain, propagate;
@@ -237,6 +254,10 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
     auto selected = selectViews(*s, a.view);
     if (!selected) return std::unexpected(selected.error());
     const std::vector<int>& views = *selected;
+    // An --image the user names must be writable before the work starts: the session only warns
+    // when an image cannot be written, which is right for the cache's default one.
+    if (!a.image.empty())
+        if (auto st = checkWritable(a.image, "--image"); !st) return st;
     const Job job = makeJob(g);
     auto fit = s->fit(job);
     if (!fit) return std::unexpected(fit.error());
@@ -248,6 +269,8 @@ Status runCoverage(const CoverageArgs& a, const GlobalOptions& g) {
         fs::create_directories(image.parent_path().empty() ? fs::path(".") : image.parent_path(), ec);
         const auto c = s->coverage(v, *fit, job, &image);
         const bool drawn = s->viewAligned(v);  // no image from a placeholder pose
+        if (drawn && !a.image.empty() && !fs::exists(image, ec))
+            return fail("--image " + image.string() + " could not be written (the warning above says why)");
         json j = coverageJson({c})[0];
         j["image"] = drawn ? json(image.string()) : json(nullptr);
         list.push_back(j);

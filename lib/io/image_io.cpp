@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <optional>
+#include <string_view>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -119,6 +122,41 @@ Status encodeAndWrite(const fs::path& path, const cv::Mat& bgr, const std::strin
     return writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buffer.data()), buffer.size()));
 }
 
+// Width and height from a PNG's IHDR or a JPEG's frame header, without decoding: to tell an image
+// that is too large for the decoder from one that is corrupt.
+std::optional<std::pair<std::uint32_t, std::uint32_t>> headerSize(const std::string& b) {
+    auto byte = [&](std::size_t i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(b[i])); };
+    auto be32 = [&](std::size_t i) { return byte(i) << 24 | byte(i + 1) << 16 | byte(i + 2) << 8 | byte(i + 3); };
+    static const char kPng[] = "\x89PNG\r\n\x1a\n";
+    if (b.size() >= 24 && std::equal(kPng, kPng + 8, b.begin()) && std::string_view(b.data() + 12, 4) == "IHDR")
+        return std::pair{be32(16), be32(20)};
+    if (b.size() < 4 || byte(0) != 0xFF || byte(1) != 0xD8) return std::nullopt;
+    for (std::size_t i = 2; i + 9 < b.size();) {  // JPEG: markers, each with its length, up to a frame header
+        if (byte(i) != 0xFF) return std::nullopt;
+        const std::uint32_t marker = byte(i + 1);
+        const std::size_t length = byte(i + 2) << 8 | byte(i + 3);
+        const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+        if (frame) return std::pair{byte(i + 7) << 8 | byte(i + 8), byte(i + 5) << 8 | byte(i + 6)};
+        if (length < 2) return std::nullopt;
+        i += 2 + length;
+    }
+    return std::nullopt;
+}
+
+// What a failed decode means: the image's size when its header says it is beyond what OpenCV
+// decodes (CV_IO_MAX_IMAGE_PIXELS, 2^30 pixels by default), else a corrupt file.
+std::string decodeFailure(const fs::path& path, const std::string& bytes) {
+    constexpr double kMaxPixels = 1073741824.0;
+    if (const auto size = headerSize(bytes)) {
+        const double pixels = static_cast<double>(size->first) * size->second;
+        if (pixels > kMaxPixels)
+            return path.string() + ": the image is " + std::to_string(size->first) + "×" + std::to_string(size->second) +
+                   " pixels (" + std::to_string(std::lround(pixels / 1e6)) + " megapixels), more than Relume decodes (" +
+                   std::to_string(std::lround(kMaxPixels / 1e6)) + " megapixels): reduce it before adding it";
+    }
+    return path.string() + ": cannot decode the image (corrupt or not an image)";
+}
+
 }  // namespace
 
 bool isSupportedImageExtension(const fs::path& path) {
@@ -146,8 +184,7 @@ Expected<LinearImage> loadLinearImage(const fs::path& path) {
     } catch (const cv::Exception&) {
         decoded.release();
     }
-    if (decoded.empty())
-        return fail(path.string() + ": cannot decode the image (corrupt or not an image)");
+    if (decoded.empty()) return fail(decodeFailure(path, *bytes));
     LinearImage out;
     out.sourceBits = decoded.depth() == CV_16U ? 16 : 8;
     out.rgb = toLinearRgb(decoded);

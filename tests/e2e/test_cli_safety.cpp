@@ -106,6 +106,17 @@ TEST(CliSafety, OutputsNeverLandOnTheProjectsOwnFiles) {
     expectRefused(p, {"coverage", ps, "--view", "front"}, "its photos/ folder");
 }
 
+// An --image that cannot be written is an error before any work, not a warning and exit 0.
+TEST(CliSafety, ACoverageImageThatCannotBeWrittenIsRefusedBeforeTheFit) {
+    const fs::path p = project("unwritable.relume");
+    const std::string ps = p.string();
+    expectRefused(p, {"coverage", ps, "--view", "front", "--image", "/proc/x.png"}, "--image /proc/x.png: cannot write there (");
+    const fs::path fine = scene().dir / "coverage-ok.png";
+    const auto ok = runRelume({"coverage", ps, "--view", "front", "--image", fine.string()});
+    EXPECT_EQ(ok.exitCode, 0) << ok.err;
+    EXPECT_GT(fs::file_size(fine), 100u);
+}
+
 TEST(CliSafety, ViewNamesAreNamesNotPaths) {
     const fs::path p = project("names.relume", 3);
     const std::string ps = p.string();

@@ -103,3 +103,33 @@ TEST(ImageIo, WritesSrgbRgbaPng) {
     EXPECT_EQ(back.at<cv::Vec4b>(1, 1)[3], 0);
     EXPECT_EQ(back.at<cv::Vec4b>(0, 0)[3], 255);
 }
+
+// An image larger than the decoder takes is called too large, with its size, not corrupt.
+TEST(ImageIo, AnImageBeyondTheDecodersLimitIsCalledTooLargeWithItsSize) {
+    test::TempDir dir;
+    // A PNG whose IHDR says 60000×60000 (the rest of the file does not matter: it is refused first).
+    std::string png("\x89PNG\r\n\x1a\n", 8);
+    png += std::string("\0\0\0\x0dIHDR", 8);
+    png += std::string("\0\0\xea\x60\0\0\xea\x60\x08\x02\0\0\0", 13);
+    png += std::string(64, '\0');
+    test::writeText(dir / "huge.png", png);
+    auto huge = io::loadLinearImage(dir / "huge.png");
+    ASSERT_FALSE(huge);
+    EXPECT_NE(huge.error().message.find("the image is 60000×60000 pixels (3600 megapixels), more than Relume decodes"),
+              std::string::npos)
+        << huge.error().message;
+    // A JPEG whose frame header (SOF0, after an APP0) says 65000×40000.
+    std::string jpeg("\xff\xd8\xff\xe0\x00\x10JFIF\0\x01\x01\0\0\x01\0\x01\0\0", 20);
+    jpeg += std::string("\xff\xc0\x00\x11\x08\x9c\x40\xfd\xe8\x03\x01\x22\0\x02\x11\x01\x03\x11\x01", 19);
+    jpeg += std::string(64, '\0') + "\xff\xd9";  // whole: its end-of-image marker is there
+    test::writeText(dir / "huge.jpg", jpeg);
+    auto hugeJpeg = io::loadLinearImage(dir / "huge.jpg");
+    ASSERT_FALSE(hugeJpeg);
+    EXPECT_NE(hugeJpeg.error().message.find("the image is 65000×40000 pixels (2600 megapixels)"), std::string::npos)
+        << hugeJpeg.error().message;
+    // A small corrupt file is still called corrupt.
+    test::writeText(dir / "bad.png", png.substr(0, 8) + std::string(40, 'x'));
+    auto bad = io::loadLinearImage(dir / "bad.png");
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("corrupt or not an image"), std::string::npos) << bad.error().message;
+}
