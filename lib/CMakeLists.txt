@@ -23,9 +23,9 @@ relume_module(io
   SOURCES io/atomic_file.cpp io/camera_json.cpp io/image_io.cpp io/lp_file.cpp io/mesh_io.cpp
           io/ply_export.cpp io/gltf_export.cpp io/project_file.cpp io/project_lock.cpp io/camera_formats.cpp
           io/camera_format_meshlab.cpp io/camera_format_colmap.cpp io/camera_format_metashape.cpp io/exif_focal.cpp io/point_pairs.cpp
-          io/journal.cpp
+          io/journal.cpp io/file_digest.cpp
   DEPS relume::model nlohmann_json::nlohmann_json opencv_core
-  PRIVATE_DEPS OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
+  PRIVATE_DEPS OpenSSL::Crypto OpenMeshCore opencv_imgcodecs opencv_imgproc PkgConfig::LIBRAW PkgConfig::LIBEXIF
                PkgConfig::LIBXML2 TinyGLTF::TinyGLTF)
 
 # GPU plumbing: contexts, GL objects, the embedded shaders. Knows no domain types.
@@ -60,7 +60,8 @@ relume_module(samples
   SOURCES samples/sample_store.cpp samples/moments.cpp samples/projection.cpp samples/sample_cache.cpp
           samples/gpu_moments.cpp samples/gpu_projection.cpp samples/normal_equations.cpp samples/propagation.cpp
           samples/basis_learning.cpp samples/gpu_chunk.cpp samples/gpu_normal_equations.cpp
-  DEPS relume::raster relume::io relume::gpu opencv_core)
+  DEPS relume::raster relume::io relume::gpu opencv_core
+  PRIVATE_DEPS ZLIB::ZLIB)
 
 relume_module(calib
   SOURCES calib/sphere_outline.cpp calib/outline_pixels.cpp calib/conic_fit.cpp calib/rim_search.cpp
@@ -106,6 +107,7 @@ relume_module(capture
 relume_module(pipeline
   SOURCES pipeline/session.cpp pipeline/session_lights.cpp pipeline/session_align.cpp pipeline/light_detection.cpp
           pipeline/validation.cpp pipeline/rti_import.cpp pipeline/model_export.cpp pipeline/alignment.cpp pipeline/view_setup.cpp pipeline/project_repair.cpp
+          pipeline/project_check.cpp
           pipeline/color_calibration.cpp pipeline/session_color.cpp pipeline/compute_device.cpp pipeline/session_suggest.cpp
           pipeline/model_selection.cpp pipeline/events.cpp pipeline/snapshots.cpp pipeline/session_commit.cpp
           pipeline/session_edit.cpp pipeline/session_capture.cpp pipeline/shot_processor.cpp pipeline/capture_run.cpp

@@ -9,7 +9,7 @@ packages=(
   libopenmesh-dev libgphoto2-dev libtinygltf-dev nlohmann-json3-dev libepoxy-dev libegl-dev
   libgl1-mesa-dri libegl-mesa0 xvfb xauth libgtest-dev libgmock-dev libbenchmark-dev
   libraw-dev libxkbcommon-dev libcli11-dev libexif-dev libxml2-dev libopencv-contrib-dev
-  libltdl-dev dpkg-dev libtiff-dev
+  libltdl-dev dpkg-dev libtiff-dev zlib1g-dev libssl-dev
   help2man librsvg2-bin file fakeroot lintian desktop-file-utils appstream man-db
 )
 

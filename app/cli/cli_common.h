@@ -81,6 +81,7 @@ void addColorCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code)
 void addSuggestCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addDemoCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 void addBenchCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
+void addCheckCommand(CLI::App& app, const GlobalOptions& global, ExitCode& code);
 
 // Runs a command body: returns its exit code, or 1 after reporting an error.
 template <class Body>

@@ -48,6 +48,8 @@ json projectInfoJson(const pipeline::Session& s) {
                      {"status", model::statusName(ph.status)},
                      {"message", ph.message},
                      {"file_present", std::filesystem::is_regular_file(s.folder() / ph.file)},
+                     {"bytes", ph.sha256.empty() ? json(nullptr) : json(ph.bytes)},
+                     {"sha256", ph.sha256.empty() ? json(nullptr) : json(ph.sha256)},
                      {"light_world", nullptr}};
         addLightFields(item, p, ph);
         photos.push_back(item);

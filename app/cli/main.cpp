@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
     cli::ExitCode code = 0;
     cli::addProjectCommands(app, global, code);
     cli::addHistoryCommands(app, global, code);
+    cli::addCheckCommand(app, global, code);
     cli::addLightCommands(app, global, code);
     cli::addCameraCommands(app, global, code);
     cli::addAlignCommand(app, global, code);

@@ -72,9 +72,10 @@ void CameraThread::shoot() {
         int kept = 0;
         auto st = m_tether->shoot(m_project, m_view, [&](FileOutcome out) { onFile(shot, std::move(out), kept); });
         const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
-        const bool gone = !st && st.error().code == ErrorCode::CameraGone;
+        // A camera gone is said before the shot's end, so that a client deciding on ShotFinished
+        // whether to shoot again already knows there is no camera to shoot with.
+        if (!st && st.error().code == ErrorCode::CameraGone) lose(st.error());
         publish(ShotFinished{shot, kept, st, seconds});
-        if (gone) lose(st.error());
         m_liveView = wasLive && m_tether != nullptr;
     });
 }
@@ -209,8 +210,8 @@ void CameraThread::idle() {
             ++arrived;
             onFile(0, std::move(out), kept);
         });
-        if (arrived > 0) publish(ShotFinished{0, kept, st, 0});
         if (!st && st.error().code == ErrorCode::CameraGone) lose(st.error());
+        if (arrived > 0) publish(ShotFinished{0, kept, st, 0});
         return;
     }
     int arrived = 0;
@@ -218,8 +219,8 @@ void CameraThread::idle() {
         ++arrived;
         onFile(0, std::move(out), kept);
     });
-    if (arrived > 0) publish(ShotFinished{0, kept, st, 0});  // a shot made with the camera's button
     if (!st && st.error().code == ErrorCode::CameraGone) lose(st.error());
+    if (arrived > 0) publish(ShotFinished{0, kept, st, 0});  // a shot made with the camera's button
 }
 
 void CameraThread::run() {

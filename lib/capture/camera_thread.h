@@ -30,6 +30,7 @@ struct CameraConnected {
     std::string targetNote;  // where shots are kept (Tether::prepare)
     bool reconnected = false;
 };
+// Published before the ShotFinished of the shot that lost the camera.
 struct CameraLost {
     Error error;             // why: the failing call's message
     bool searching = true;   // the thread looks for it again

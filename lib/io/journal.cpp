@@ -149,6 +149,39 @@ Status appendJournal(const fs::path& folder, const JournalEntry& entry) {
     return {};
 }
 
+Status writePending(const fs::path& folder, const PendingChange& c) {
+    nlohmann::json moves = nlohmann::json::array();
+    for (const auto& m : c.moves) moves.push_back({{"from", m.from}, {"to", m.to}});
+    const nlohmann::json j = {{"seq", c.seq}, {"command", c.command}, {"before", c.beforeText},
+                              {"moves", moves}, {"added", c.added}};
+    return writeFileAtomic(folder / kPendingName, j.dump() + "\n");
+}
+
+std::optional<PendingChange> readPending(const fs::path& folder) {
+    std::error_code ec;
+    if (!fs::exists(folder / kPendingName, ec)) return std::nullopt;
+    auto text = readFile(folder / kPendingName);
+    if (!text) return std::nullopt;
+    const auto j = nlohmann::json::parse(*text, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) return std::nullopt;
+    try {
+        PendingChange c;
+        c.seq = j.at("seq").get<std::int64_t>();
+        c.command = j.value("command", "");
+        c.beforeText = j.at("before").get<std::string>();
+        for (const auto& m : j.at("moves")) c.moves.push_back({m.at("from").get<std::string>(), m.at("to").get<std::string>()});
+        c.added = j.at("added").get<std::vector<std::string>>();
+        return c;
+    } catch (const nlohmann::json::exception&) {
+        return std::nullopt;
+    }
+}
+
+void removePending(const fs::path& folder) {
+    std::error_code ec;
+    if (fs::remove(folder / kPendingName, ec)) (void)fsyncFolder(folder);
+}
+
 std::string manifestHash(std::string_view bytes) {
     std::uint64_t h = 14695981039346656037ull;  // FNV-1a's 64-bit offset basis
     for (unsigned char c : bytes) {

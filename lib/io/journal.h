@@ -15,6 +15,7 @@
 // entry's was changed outside the journal.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -56,6 +57,24 @@ Expected<std::vector<JournalEntry>> readJournal(const std::filesystem::path& pro
 // Appends one line and syncs it to disk.
 Status appendJournal(const std::filesystem::path& projectFolder, const JournalEntry& entry);
 nlohmann::json journalEntryToJson(const JournalEntry& entry);
+
+// A change under way (docs/project-format.md "Journal"): written, synced, before a change moves a
+// file or replaces the manifest, and removed once its journal entry is appended, which is the
+// change's commit point. A writer that opens the project and finds one whose entry the journal
+// lacks takes the change back (pipeline::Session::open): its moves reversed, its added files
+// removed, the manifest as it was before.
+constexpr const char* kPendingName = "journal.pending";
+struct PendingChange {
+    std::int64_t seq = 0;               // the entry it would have been
+    std::string command;                // for the message
+    std::string beforeText;             // project.json's bytes before it
+    std::vector<FileMove> moves;        // every move it makes (or made), in order
+    std::vector<std::string> added;     // files it brings in
+};
+Status writePending(const std::filesystem::path& projectFolder, const PendingChange& change);
+// nullopt when there is none (or it cannot be read: it is written atomically, so that is damage).
+std::optional<PendingChange> readPending(const std::filesystem::path& projectFolder);
+void removePending(const std::filesystem::path& projectFolder);
 
 std::string manifestHash(std::string_view bytes);
 std::string historyFile(std::int64_t seq);  // "history/000012.json"

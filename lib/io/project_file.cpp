@@ -1,5 +1,7 @@
 #include "io/project_file.h"
 
+#include <algorithm>
+
 #include "io/atomic_file.h"
 #include "io/camera_json.h"
 #include "model/light.h"
@@ -113,6 +115,32 @@ Status checkInsideProject(const std::string& path, const std::string& what) {
     return {};
 }
 
+// The manifest's paths are inside the folder by their text (checkInsideProject); a symbolic link
+// on the way (photos/ itself, or one photo) could still lead out of it, to a file of the machine
+// the project was opened on. Each file that exists is resolved and must stay under the project's
+// own resolved folder. A missing file is left to the commands that need it.
+Status checkLinksStayInside(const fs::path& folder, const model::Project& p) {
+    std::error_code ec;
+    const fs::path root = fs::canonical(folder, ec);
+    if (ec) return {};  // the caller already read the manifest in it; nothing to compare against
+    const auto check = [&](const std::string& file, const std::string& what) -> Status {
+        const fs::path resolved = fs::weakly_canonical(root / file, ec);
+        if (ec) return {};
+        const auto [end, _] = std::mismatch(root.begin(), root.end(), resolved.begin(), resolved.end());
+        if (end != root.end())
+            return fail(what + " \"" + file + "\" is a link to " + resolved.string() +
+                        ", outside the project folder; Relume reads only files inside it (copy the file in instead)");
+        return {};
+    };
+    if (auto st = check(p.meshFile, "the mesh file"); !st) return st;
+    for (const auto& photo : p.photos)
+        if (auto st = check(photo.file, "photo " + std::to_string(photo.id) + ": its file"); !st) return st;
+    for (const auto& view : p.views)
+        if (view.color && !view.color->chartFile.empty())
+            if (auto st = check(view.color->chartFile, "view \"" + view.name + "\": the chart photo"); !st) return st;
+    return {};
+}
+
 Expected<std::optional<Eigen::Vector3d>> directionFromJson(const json& j, const char* key, int photo) {
     if (!j.contains(key) || j[key].is_null()) return std::optional<Eigen::Vector3d>();
     const auto& l = j[key];
@@ -130,7 +158,11 @@ Expected<model::Photo> photoFromJson(const json& j, int schema, const std::vecto
         p.file = j.at("file").get<std::string>();
         p.originalName = j.value("original", fs::path(p.file).filename().string());
         p.view = j.at("view").get<int>();
+        p.bytes = j.value("bytes", std::uint64_t(0));
+        p.sha256 = j.value("sha256", "");
         if (p.id < 1) return fail("photo " + std::to_string(p.id) + ": photo ids are positive integers");
+        if (!p.sha256.empty() && (p.sha256.size() != 64 || p.sha256.find_first_not_of("0123456789abcdef") != std::string::npos))
+            return fail("photo " + std::to_string(p.id) + ": \"sha256\" is not a SHA-256 (64 lowercase hex digits)");
         if (auto st = checkInsideProject(p.file, "photo " + std::to_string(p.id) + ": its file"); !st)
             return std::unexpected(st.error());
         if (p.view < 0 || static_cast<std::size_t>(p.view) >= views.size())
@@ -299,20 +331,25 @@ json projectToJson(const model::Project& p) {
             light = {world.x(), world.y(), world.z()};
         }
         for (const auto& h : ph.highlights) highlights.push_back(h ? json{h->x(), h->y()} : json(nullptr));
-        photos.push_back({{"id", ph.id},
-                          {"file", ph.file},
-                          {"original", ph.originalName},
-                          {"view", ph.view},
-                          {"light_lp", lightLp},
-                          {"light", light},
-                          {"light_highlights", highlights},
-                          {"light_source", model::lightSourceName(ph.lightSource)},
-                          {"light_status", model::lightStatusName(ph.lightStatus)},
-                          {"light_confidence", ph.lightConfidence},
-                          {"light_message", ph.lightMessage},
-                          {"role", model::roleName(ph.role)},
-                          {"status", model::statusName(ph.status)},
-                          {"message", ph.message}});
+        json photo = {{"id", ph.id},
+                      {"file", ph.file},
+                      {"original", ph.originalName},
+                      {"view", ph.view},
+                      {"light_lp", lightLp},
+                      {"light", light},
+                      {"light_highlights", highlights},
+                      {"light_source", model::lightSourceName(ph.lightSource)},
+                      {"light_status", model::lightStatusName(ph.lightStatus)},
+                      {"light_confidence", ph.lightConfidence},
+                      {"light_message", ph.lightMessage},
+                      {"role", model::roleName(ph.role)},
+                      {"status", model::statusName(ph.status)},
+                      {"message", ph.message}};
+        if (!ph.sha256.empty()) {  // recorded at import (older projects have none until `check --repair`)
+            photo["bytes"] = ph.bytes;
+            photo["sha256"] = ph.sha256;
+        }
+        photos.push_back(std::move(photo));
     }
     return {{"format", "relume-project"},
             {"schema", model::Project::kSchemaVersion},
@@ -357,7 +394,10 @@ Expected<model::Project> loadProject(const fs::path& folder, bool readNewer) {
     if (!text) return failWithContext(text.error(), folder.string() + " is not a Relume project: ");
     json j = json::parse(*text, nullptr, false);
     if (j.is_discarded()) return fail(manifest.string() + ": not valid JSON (corrupt or truncated)");
-    return withContext(projectFromJson(j, readNewer), manifest.string() + ": ");
+    auto project = withContext(projectFromJson(j, readNewer), manifest.string() + ": ");
+    if (!project) return project;
+    if (auto st = checkLinksStayInside(folder, *project); !st) return failWithContext(st.error(), manifest.string() + ": ");
+    return project;
 }
 
 std::string manifestText(const model::Project& p) { return projectToJson(p).dump(2) + "\n"; }
@@ -390,7 +430,7 @@ std::string ownPart(const fs::path& rel) {
     const std::string first = rel.begin()->string();
     if (first == kManifestName || first.starts_with(std::string(".") + kManifestName)) return "its manifest";
     if (first == kLockName || first.starts_with(std::string(".") + kLockName)) return "its lock file";
-    if (first == "journal.jsonl") return "its journal";
+    if (first == "journal.jsonl" || first == "journal.pending") return "its journal";
     for (const char* folder : {"mesh", "photos", "charts", "cache", "history", "trash"})
         if (first == folder) return std::string("its ") + folder + "/ folder";
     return "";

@@ -3,6 +3,7 @@
 // writing live in io/project_file.h. A photo's light is kept as it was measured, in its view's
 // camera frame (light.h); its world direction follows the view's current pose (worldLight).
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,6 +48,10 @@ struct Photo {
     int id = 0;                // stable, never reused within a project (unless its addition is undone)
     std::string file;          // relative to the project folder, e.g. "photos/0003_img.jpg"
     std::string originalName;  // base name as given by the user (matches .lp entries)
+    // The file as imported, so that `relume check` can tell a whole photo from a damaged one:
+    // its size and SHA-256 (lowercase hex). 0 and empty for photos imported before they were kept.
+    std::uint64_t bytes = 0;
+    std::string sha256;
     int view = 0;              // index into Project::views
     // The light in the view's camera frame, RTI convention (model/light.h: x right, y up, z towards
     // the camera), unit; absent until known. Kept in that frame because that is where the sphere,

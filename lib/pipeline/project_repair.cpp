@@ -3,6 +3,7 @@
 #include <map>
 #include <system_error>
 
+#include "io/file_digest.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/project_file.h"
@@ -19,6 +20,8 @@ struct Wanted {
     std::vector<std::string> names;   // file names to look for
     int width = 0, height = 0;        // a photo's view size; 0 for the mesh and charts
     bool mesh = false;
+    std::uint64_t bytes = 0;          // a photo's size and SHA-256 at import, when recorded
+    std::string sha256;
 };
 
 std::vector<Wanted> wantedFiles(const fs::path& folder, const model::Project& p) {
@@ -31,7 +34,7 @@ std::vector<Wanted> wantedFiles(const fs::path& folder, const model::Project& p)
         if (missing(photo.file)) {
             const auto& camera = p.views.at(static_cast<std::size_t>(photo.view)).camera;
             out.push_back({photo.file, {photo.originalName, fs::path(photo.file).filename().string()}, camera.width,
-                           camera.height, false});
+                           camera.height, false, photo.bytes, photo.sha256});
         }
     for (const auto& v : p.views)
         if (v.color && missing(v.color->chartFile))
@@ -46,6 +49,14 @@ std::string refusal(const Wanted& w, const fs::path& candidate) {
         return loaded ? "" : loaded.error().message;
     }
     if (w.width == 0) return "";
+    if (!w.sha256.empty()) {  // the very bytes imported, nothing less
+        std::error_code ec;
+        if (fs::file_size(candidate, ec) != w.bytes) return "its size is not the one recorded at import";
+        auto digest = io::digestFile(candidate);
+        if (!digest) return digest.error().message;
+        if (digest->sha256 != w.sha256) return "its SHA-256 is not the one recorded at import";
+        return "";
+    }
     auto image = io::loadLinearImage(candidate);
     if (!image) return image.error().message;
     if (image->rgb.cols != w.width || image->rgb.rows != w.height)

@@ -9,6 +9,7 @@
 
 #include "io/atomic_file.h"
 #include "io/camera_json.h"
+#include "io/file_digest.h"
 #include "io/image_io.h"
 #include "io/lp_file.h"
 #include "calib/sphere_outline.h"
@@ -103,10 +104,14 @@ Expected<Session> Session::open(const fs::path& folder, const OpenOptions& optio
         lock.emplace(std::move(*taken));
     }
     std::vector<io::JournalEntry> journal;
+    std::string recovered;
     if (options.write) {  // a writer appends to it: one from a newer Relume is refused
         auto read = io::readJournal(folder);
         if (!read) return std::unexpected(read.error());
         journal = std::move(*read);
+        auto said = recoverInterruptedChange(folder, journal);
+        if (!said) return std::unexpected(said.error());
+        recovered = std::move(*said);
     }
     // Read with the lock held: the latest manifest.
     auto project = io::loadProject(folder, !options.write && options.readNewerSchema);
@@ -124,6 +129,7 @@ Expected<Session> Session::open(const fs::path& folder, const OpenOptions& optio
     s.m_store = samples::SampleStore(s.m_mesh.vertexCount());
     s.updateBasisFrame();
     if (options.events) s.subscribe(options.events);
+    if (!recovered.empty()) s.notify(Severity::Warning, folder.string() + ": " + recovered, {-1, "", folder.string()});
     if (s.m_lock)
         if (const auto& gone = s.m_lock->tookOverFrom())
             s.notify(Severity::Warning, folder.string() + ": \"" + gone->command + "\" (pid " + std::to_string(gone->pid) +
@@ -258,9 +264,13 @@ Expected<AddPhotosResult> Session::addPhotos(int view, const std::vector<fs::pat
                         std::to_string(size.height) + " but view \"" + m_project.views[view].name +
                         "\" has a " + std::to_string(camera.width) + "×" + std::to_string(camera.height) +
                         " camera; add it to a view with a matching camera");
+        auto digest = io::digestFile(f);  // the file as given, for `relume check`
+        if (!digest) return std::unexpected(digest.error());
         model::Photo p;
         p.id = nextId++;
         p.originalName = f.filename().string();
+        p.bytes = digest->bytes;
+        p.sha256 = digest->sha256;
         char prefix[16];
         std::snprintf(prefix, sizeof prefix, "%04d_", p.id);
         p.file = "photos/" + std::string(prefix) + p.originalName;
@@ -421,7 +431,7 @@ std::uint64_t Session::cacheKey(const model::Photo& p) const {
     for (const auto& sphere : m_project.views[p.view].spheres) key << '|' << io::sphereToJson(sphere).dump();
     if (const auto& color = m_project.views[p.view].color) key << '|' << io::colorCorrectionToJson(*color).dump();
     std::error_code ec;
-    key << '|' << fs::file_size(photoPath(p), ec);
+    key << '|' << fs::file_size(photoPath(p), ec) << '|' << p.sha256;  // the bytes imported, where recorded
     const std::string s = key.str();
     return samples::fingerprint(s.data(), s.size());
 }

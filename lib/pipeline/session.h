@@ -38,6 +38,7 @@
 #include "base/error.h"
 #include "base/job.h"
 #include "fit/fitter.h"
+#include "io/file_digest.h"
 #include "io/mesh_io.h"
 #include "io/point_pairs.h"
 #include "io/image_io.h"
@@ -229,6 +230,11 @@ public:
                                     const std::filesystem::path& meshFile,
                                     const model::Settings& settings = {}, const OpenOptions& options = {});
     static Expected<Session> open(const std::filesystem::path& folder, const OpenOptions& options = {});
+    // Done by open for writing, with the lock held (and by `check --repair`): a change whose process
+    // died before its journal entry (io::PendingChange) is taken back, and photo copies of an
+    // unfinished addition removed. What was done, in words ("" when nothing).
+    static Expected<std::string> recoverInterruptedChange(const std::filesystem::path& folder,
+                                                          const std::vector<io::JournalEntry>& journal);
     // Deletes the GPU models its snapshots' holders have let go of (on the worker's context).
     ~Session();
     Session(Session&&) = default;
@@ -258,6 +264,9 @@ public:
     Status removeView(int view);
     // Clears a photo's light: it waits for a light again (found on the spheres, set or imported).
     Status clearLight(int photoId);
+    // Records the size and SHA-256 of photos imported before Relume kept them (`check --repair`):
+    // one derived journal entry; photos that already have a digest keep theirs.
+    Status recordPhotoDigests(const std::vector<std::pair<int, io::FileDigest>>& digests);
     // Takes back the newest command in effect; fails (NothingToUndo) when there is none, and
     // (UndoUnavailable) when the files it needs were purged or project.json was changed outside
     // the journal. Nothing changes when it fails. Returns the undo's journal entry.
@@ -426,6 +435,7 @@ private:
         std::string beforeText;   // project.json's bytes before the batch
         model::Project before;
         std::vector<Event> events;
+        io::PendingChange pending;  // its record for a crash (io/journal.h), grown by each change
         int commits = 0;          // a batch of one change keeps that change's names
         std::string innerCommand, innerSummary;
         nlohmann::json innerArgs;

@@ -6,6 +6,7 @@
 
 #include "calib/sphere_outline.h"
 #include "io/atomic_file.h"
+#include "io/file_digest.h"
 #include "pipeline/light_detection.h"
 #include "pipeline/session.h"
 
@@ -20,9 +21,13 @@ Expected<int> Session::registerCapture(int view, const fs::path& staged, const s
     std::error_code ec;
     if (!fs::is_regular_file(staged, ec))
         return fail(ErrorCode::NotFound, staged.string() + ": the downloaded shot is not there");
+    auto digest = io::digestFile(staged);  // the shot as downloaded and verified, for `relume check`
+    if (!digest) return std::unexpected(digest.error());
     model::Photo p;
     p.id = m_project.nextPhotoId;
     p.originalName = originalName;
+    p.bytes = digest->bytes;
+    p.sha256 = digest->sha256;
     char prefix[16];
     std::snprintf(prefix, sizeof prefix, "%04d_", p.id);
     p.file = "photos/" + std::string(prefix) + originalName;

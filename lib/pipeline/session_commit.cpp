@@ -1,9 +1,12 @@
 // Session: the one commit path (apply, save atomically, journal, publish, or roll back), undo,
 // redo, the trash, events and snapshots.
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
 #include <set>
 
 #include "io/atomic_file.h"
+#include "io/journal.h"
 #include "io/project_file.h"
 #include "pipeline/session.h"
 #include "samples/sample_cache.h"
@@ -12,6 +15,14 @@ namespace relume::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
+
+// Crash testing (docs/testing.md "Crash anywhere"): with RELUME_CRASH_AT naming one of these
+// points, the process ends there at once, as a kill -9 landing at that instant would end it, so
+// that a test can reach each narrow window of a commit every time instead of by chance.
+void crashPoint(const char* point) {
+    static const char* wanted = std::getenv("RELUME_CRASH_AT");
+    if (wanted && std::strcmp(wanted, point) == 0) std::_Exit(86);
+}
 
 // Moves done so far, undone in reverse when a later step fails.
 class MoveLog {
@@ -135,26 +146,41 @@ Status Session::commit(model::Project after, Change change) {
         moves.rollBack();
         removeAdded();
         removeRecord(entry.seq);
+        io::removePending(m_folder);
     };
-    for (const auto& file : change.removed) {
-        if (!fs::exists(m_folder / file, ec)) continue;  // already gone (a photo whose file was lost)
-        if (auto st = moves.move(file, io::trashFolder(entry.seq) + "/" + file); !st) {
+    // The record that lets a writer take the change back should this process die before the
+    // journal entry, the commit point, is appended (recoverInterruptedChange).
+    io::PendingChange pending{entry.seq, change.command, beforeText, {}, change.added};
+    for (const auto& file : change.removed)
+        if (fs::exists(m_folder / file, ec)) pending.moves.push_back({file, io::trashFolder(entry.seq) + "/" + file});
+    if (auto st = io::writePending(m_folder, pending); !st) {
+        rollBack();
+        return st;
+    }
+    crashPoint("pending-written");
+    for (const auto& m : pending.moves) {
+        if (auto st = moves.move(m.from, m.to); !st) {
             rollBack();
             return st;
         }
+        crashPoint("file-moved");
     }
     entry.moves = moves.done();
     if (auto st = io::writeFileAtomic(m_folder / io::kManifestName, afterText); !st) {
         rollBack();
         return st;
     }
+    crashPoint("manifest-saved");
     if (auto st = io::appendJournal(m_folder, entry); !st) {
         if (auto restored = io::writeFileAtomic(m_folder / io::kManifestName, beforeText); !restored)
             return fail(ErrorCode::WriteFailed, st.error().message + ", and project.json could not be restored (" +
-                                                    restored.error().message + "); the change is saved but not journaled");
+                                                    restored.error().message + "); the next command that opens the "
+                                                    "project takes the change back");
         rollBack();
         return st;
     }
+    crashPoint("journal-appended");
+    io::removePending(m_folder);
     m_journal.push_back(entry);
     const std::uint64_t version = m_snapshots->publishProject(after);  // the saved project: the model of record
     adoptSaved(std::move(after));
@@ -174,6 +200,14 @@ Status Session::commitInBatch(model::Project after, Change change) {
         for (const auto& a : change.added) fs::remove(m_folder / a, ec);
     };
     MoveLog moves(m_folder);
+    // The batch's pending record grows with each change, before its files move.
+    for (const auto& file : change.removed)
+        if (fs::exists(m_folder / file, ec)) m_batch->pending.moves.push_back({file, io::trashFolder(m_batch->entry.seq) + "/" + file});
+    m_batch->pending.added.insert(m_batch->pending.added.end(), change.added.begin(), change.added.end());
+    if (auto st = io::writePending(m_folder, m_batch->pending); !st) {
+        removeAdded();
+        return st;
+    }
     for (const auto& file : change.removed) {
         if (!fs::exists(m_folder / file, ec)) continue;  // already gone (a photo whose file was lost)
         if (auto st = moves.move(file, io::trashFolder(m_batch->entry.seq) + "/" + file); !st) {
@@ -187,6 +221,7 @@ Status Session::commitInBatch(model::Project after, Change change) {
         removeAdded();
         return st;
     }
+    crashPoint("batch-change-saved");
     auto& entry = m_batch->entry;
     entry.moves.insert(entry.moves.end(), moves.done().begin(), moves.done().end());
     entry.added.insert(entry.added.end(), change.added.begin(), change.added.end());
@@ -208,6 +243,7 @@ void Session::rollBackBatch(const Batch& batch) {
     if (batch.beforeText.empty()) fs::remove(m_folder / io::kManifestName, ec);
     else (void)io::writeFileAtomic(m_folder / io::kManifestName, batch.beforeText);
     removeRecord(batch.entry.seq);
+    io::removePending(m_folder);
     m_project = batch.before;
     resetDerivedState();
 }
@@ -233,6 +269,11 @@ Status Session::inOneEntry(const std::string& command, const std::string& summar
             return st;
         }
     }
+    batch.pending = {batch.entry.seq, command, batch.beforeText, {}, {}};
+    if (auto st = io::writePending(m_folder, batch.pending); !st) {
+        removeRecord(batch.entry.seq);
+        return st;
+    }
     m_batch = std::move(batch);
     Status st;
     try {
@@ -252,6 +293,7 @@ Status Session::inOneEntry(const std::string& command, const std::string& summar
     const std::string afterText = currentManifest(m_folder);
     if (afterText == done.beforeText && done.entry.moves.empty() && done.entry.added.empty()) {
         removeRecord(done.entry.seq);  // nothing changed: nothing to journal or undo
+        io::removePending(m_folder);
         return {};
     }
     done.entry.time = io::utcNow();
@@ -265,6 +307,8 @@ Status Session::inOneEntry(const std::string& command, const std::string& summar
         rollBackBatch(done);
         return appended;
     }
+    crashPoint("journal-appended");
+    io::removePending(m_folder);
     m_journal.push_back(done.entry);
     model::Project saved = m_project;
     if (m_modelOfRecord) saved.settings = *m_modelOfRecord;
@@ -272,6 +316,109 @@ Status Session::inOneEntry(const std::string& command, const std::string& summar
     for (const auto& e : done.events) publish(e);
     publish(ProjectCommitted{version, done.entry.command, done.entry.seq});
     return {};
+}
+
+namespace {
+
+// A path a pending record names must be one of the project's own (it is a file of the project,
+// but a hostile copy could name anything).
+bool insideProject(const std::string& path) {
+    const fs::path p(path);
+    if (path.empty() || p.is_absolute() || p.has_root_name()) return false;
+    return std::none_of(p.begin(), p.end(), [](const fs::path& part) { return part == ".."; });
+}
+
+// Photo copies of an addition that died before its commit: NNNN_<name> in photos/ with an id the
+// project has not given yet (ids come from next_photo_id alone, so no other file has one) and no
+// photo naming it.
+std::size_t removeUncommittedCopies(const fs::path& folder, const std::string& manifestText) {
+    const auto j = nlohmann::json::parse(manifestText, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("photos")) return 0;
+    int next = 1;
+    std::set<std::string> named;
+    try {
+        next = j.value("next_photo_id", 1);
+        for (const auto& p : j.at("photos")) {
+            named.insert(fs::path(p.at("file").get<std::string>()).filename().string());
+            next = std::max(next, p.at("id").get<int>() + 1);
+        }
+    } catch (const nlohmann::json::exception&) {
+        return 0;
+    }
+    std::error_code ec;
+    std::size_t removed = 0;
+    for (auto it = fs::directory_iterator(folder / "photos", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const auto underscore = name.find('_');
+        if (underscore == std::string::npos || underscore < 4 || named.count(name)) continue;
+        if (name.find_first_not_of("0123456789") != underscore) continue;
+        if (std::stoll(name.substr(0, std::min<std::size_t>(underscore, 9))) < next) continue;
+        std::error_code removeError;
+        removed += fs::remove(it->path(), removeError) ? 1 : 0;
+    }
+    return removed;
+}
+
+// Temporaries of atomic writes (io/atomic_file.cpp: ".<name>.tmp<pid>") a killed writer left in
+// the folders only the lock's holder writes (readers also write cache/, so it is left alone).
+std::size_t removeInterruptedTemporaries(const fs::path& folder) {
+    std::size_t removed = 0;
+    std::error_code ec;
+    for (const char* sub : {".", "photos", "charts", "history", "mesh"})
+        for (auto it = fs::directory_iterator(folder / sub, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+            const std::string name = it->path().filename().string();
+            const auto tmp = name.rfind(".tmp");
+            if (name.size() < 6 || name[0] != '.' || tmp == std::string::npos || tmp + 4 == name.size() ||
+                name.find_first_not_of("0123456789", tmp + 4) != std::string::npos)
+                continue;
+            std::error_code removeError;
+            removed += fs::remove(it->path(), removeError) ? 1 : 0;
+        }
+    return removed;
+}
+
+}  // namespace
+
+Expected<std::string> Session::recoverInterruptedChange(const fs::path& folder, const std::vector<io::JournalEntry>& journal) {
+    std::error_code ec;
+    std::string said;
+    if (auto pending = io::readPending(folder)) {
+        if (!journal.empty() && journal.back().seq >= pending->seq) {
+            io::removePending(folder);  // committed: only its record was left
+        } else {
+            // Not committed: taken back, files first (in reverse), then the manifest, then the record.
+            for (auto it = pending->moves.rbegin(); it != pending->moves.rend(); ++it) {
+                if (!insideProject(it->from) || !insideProject(it->to)) continue;
+                if (fs::exists(folder / it->to, ec) && !fs::exists(folder / it->from, ec)) {
+                    fs::create_directories((folder / it->from).parent_path(), ec);
+                    fs::rename(folder / it->to, folder / it->from, ec);
+                    if (ec)
+                        return fail(ErrorCode::WriteFailed, "taking back an interrupted \"" + pending->command + "\": " +
+                                                                it->to + " cannot be moved back to " + it->from + " (" +
+                                                                ec.message() + ")");
+                }
+            }
+            for (const auto& a : pending->added)
+                if (insideProject(a)) fs::remove(folder / a, ec);
+            auto current = io::readFile(folder / io::kManifestName);
+            if (!pending->beforeText.empty() && (!current || *current != pending->beforeText))
+                if (auto st = io::writeFileAtomic(folder / io::kManifestName, pending->beforeText); !st) return std::unexpected(st.error());
+            fs::remove(folder / io::historyFile(pending->seq), ec);
+            fs::remove_all(folder / io::trashFolder(pending->seq), ec);
+            fs::remove(folder / "history", ec);  // only when that left them empty
+            fs::remove(folder / "trash", ec);
+            io::removePending(folder);
+            said = "\"" + pending->command + "\" ended before it finished (killed, or the machine stopped): its change was "
+                   "taken back, and the project is as it was before it";
+        }
+    }
+    if (auto manifest = io::readFile(folder / io::kManifestName))
+        if (const std::size_t n = removeUncommittedCopies(folder, *manifest); n > 0)
+            said += std::string(said.empty() ? "" : "; ") + std::to_string(n) +
+                    " photo cop" + (n == 1 ? "y" : "ies") + " of an addition that did not finish removed from photos/";
+    if (const std::size_t n = removeInterruptedTemporaries(folder); n > 0)
+        said += std::string(said.empty() ? "" : "; ") + std::to_string(n) + " temporary file(s) of an interrupted write removed";
+    return said;
 }
 
 Expected<std::vector<io::JournalEntry>> Session::history() const {
@@ -375,12 +522,19 @@ Expected<io::JournalEntry> Session::revert(const io::JournalEntry& x, io::Journa
     const auto rollBack = [&] {
         moves.rollBack();
         removeRecord(entry.seq);
+        io::removePending(m_folder);
     };
-    Status st;
-    for (auto it = x.moves.rbegin(); st && it != x.moves.rend(); ++it) st = moves.move(it->to, it->from);
-    for (const auto& a : x.added)
-        if (st) st = moves.move(a, io::trashFolder(entry.seq) + "/" + a);
+    io::PendingChange pending{entry.seq, verb, current, {}, {}};
+    for (auto it = x.moves.rbegin(); it != x.moves.rend(); ++it) pending.moves.push_back({it->to, it->from});
+    for (const auto& a : x.added) pending.moves.push_back({a, io::trashFolder(entry.seq) + "/" + a});
+    Status st = io::writePending(m_folder, pending);
+    if (st) crashPoint("pending-written");
+    for (auto it = pending.moves.begin(); st && it != pending.moves.end(); ++it) {
+        st = moves.move(it->from, it->to);
+        if (st) crashPoint("file-moved");
+    }
     if (st) st = io::writeFileAtomic(m_folder / io::kManifestName, *beforeText);
+    if (st) crashPoint("manifest-saved");
     if (!st) {
         rollBack();
         return std::unexpected(st.error());
@@ -391,6 +545,8 @@ Expected<io::JournalEntry> Session::revert(const io::JournalEntry& x, io::Journa
         rollBack();
         return std::unexpected(appended.error());
     }
+    crashPoint("journal-appended");
+    io::removePending(m_folder);
     m_journal.push_back(entry);
     // Photos that leave the project take their cached samples along: an id given again later
     // must not find them.

@@ -102,4 +102,24 @@ Status Session::clearLight(int photoId) {
     return {};
 }
 
+Status Session::recordPhotoDigests(const std::vector<std::pair<int, io::FileDigest>>& digests) {
+    model::Project after = m_project;
+    std::vector<int> ids;
+    for (const auto& [id, digest] : digests) {
+        auto it = std::find_if(after.photos.begin(), after.photos.end(), [&](const model::Photo& p) { return p.id == id; });
+        if (it == after.photos.end()) return fail(ErrorCode::NotFound, "no photo " + std::to_string(id) + " in the project", {id});
+        if (!it->sha256.empty()) continue;
+        it->bytes = digest.bytes;
+        it->sha256 = digest.sha256;
+        ids.push_back(id);
+    }
+    if (ids.empty()) return {};
+    Change change;
+    change.command = "check repair";
+    change.summary = "recorded the size and SHA-256 of " + std::to_string(ids.size()) + " photo(s)";
+    change.args = {{"photos", ids}};
+    change.derived = true;
+    return commit(std::move(after), std::move(change));
+}
+
 }  // namespace relume::pipeline

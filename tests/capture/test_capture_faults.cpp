@@ -118,6 +118,15 @@ TEST(CaptureFaults, CameraVanishingMidTransferIsRedetectedAndCaptureResumes) {
     ASSERT_FALSE(log.shotErrors.empty());
     EXPECT_EQ(log.shotErrors[0].code, ErrorCode::CameraGone);
     EXPECT_TRUE(contains(log.shotErrors[0].message, "cable")) << log.shotErrors[0].message;
+    // The loss is said before the shot's end: a client that shoots again on ShotFinished (as
+    // `relume capture --auto` does) must not fire into a camera already gone.
+    std::ptrdiff_t lostAt = -1, secondEndedAt = -1;
+    for (std::size_t i = 0; i < log.events.size(); ++i) {
+        if (std::holds_alternative<capture::CameraLost>(log.events[i]) && lostAt < 0) lostAt = i;
+        if (const auto* f = std::get_if<capture::ShotFinished>(&log.events[i]); f && f->shot == 2) secondEndedAt = i;
+    }
+    ASSERT_GE(lostAt, 0);
+    EXPECT_LT(lostAt, secondEndedAt);
     const auto& scene = test::captureScene();
     EXPECT_EQ(photoNames(session),
               (std::vector<std::string>{scene.jpegs[0].filename().string(), scene.jpegs[2].filename().string()}));

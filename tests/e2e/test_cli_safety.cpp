@@ -136,6 +136,45 @@ TEST(CliSafety, ViewNamesAreNamesNotPaths) {
     expectRefused(p, {"fit", ps}, "is not a path inside the project folder");
 }
 
+TEST(CliSafety, ASymbolicLinkLeadingOutOfTheProjectIsRefused) {
+    const fs::path p = project("links.relume", 2);
+    const std::string ps = p.string();
+    const auto manifest = json::parse(test::readText(p / "project.json"));
+    const fs::path photo = p / manifest["photos"][0]["file"].get<std::string>();
+    const fs::path outside = scene().dir / "outside";
+    fs::create_directories(outside);
+
+    // One photo made a link to a file elsewhere (the same bytes, so only the link is wrong).
+    fs::copy_file(photo, outside / photo.filename(), fs::copy_options::overwrite_existing);
+    fs::rename(photo, scene().dir / "kept.tmp");
+    fs::create_symlink(outside / photo.filename(), photo);
+    expectRefused(p, {"fit", ps}, "is a link to " + fs::canonical(outside / photo.filename()).string() + ", outside the project folder");
+    expectRefused(p, {"info", ps}, "outside the project folder");
+    fs::remove(photo);
+
+    // The whole photos/ folder a link to a folder elsewhere.
+    fs::rename(scene().dir / "kept.tmp", photo);
+    fs::rename(p / "photos", outside / "photos");
+    fs::create_directory_symlink(outside / "photos", p / "photos");
+    expectRefused(p, {"fit", ps}, "outside the project folder");
+    fs::remove(p / "photos");
+    fs::rename(outside / "photos", p / "photos");
+
+    // The mesh a link to /etc/passwd.
+    const fs::path mesh = p / manifest["mesh"]["file"].get<std::string>();
+    fs::rename(mesh, scene().dir / "mesh.tmp");
+    fs::create_symlink("/etc/passwd", mesh);
+    expectRefused(p, {"fit", ps}, "the mesh file \"" + manifest["mesh"]["file"].get<std::string>() + "\" is a link to /etc/passwd");
+    fs::remove(mesh);
+    fs::rename(scene().dir / "mesh.tmp", mesh);
+
+    // A link that stays inside the project is a file of the project.
+    fs::rename(photo, p / "photos" / "real.bin");
+    fs::create_symlink("real.bin", photo);
+    const auto fit = runRelume({"fit", ps});
+    EXPECT_EQ(fit.exitCode, 0) << fit.err;
+}
+
 TEST(CliSafety, HugeLightValuesAreDirectionsAndNothingUnreadableIsStored) {
     const auto& s = scene();
     const fs::path p = s.dir / "huge.relume";

@@ -73,5 +73,16 @@ TEST(SampleCache, RoundTripAndStaleness) {
     EXPECT_FALSE(samples::readSampleCache(dir / "c" / "p.bin", 42, 301));   // other mesh
     const std::string bytes = test::readText(dir / "c" / "p.bin");
     test::writeText(dir / "c" / "p.bin", bytes.substr(0, bytes.size() - 5));
-    EXPECT_FALSE(samples::readSampleCache(dir / "c" / "p.bin", 42, 300));   // damaged
+    EXPECT_FALSE(samples::readSampleCache(dir / "c" / "p.bin", 42, 300));   // cut short
+    // One bit of one colour flipped, the size unchanged: the checksum tells.
+    for (std::size_t at : {std::size_t(4), std::size_t(130), bytes.size() - 7, bytes.size() - 1}) {
+        std::string flipped = bytes;
+        flipped[at] ^= 0x01;
+        test::writeText(dir / "c" / "p.bin", flipped);
+        EXPECT_FALSE(samples::readSampleCache(dir / "c" / "p.bin", 42, 300)) << "bit flipped at byte " << at;
+    }
+    test::writeText(dir / "c" / "p.bin", bytes + "extra");
+    EXPECT_FALSE(samples::readSampleCache(dir / "c" / "p.bin", 42, 300));   // bytes after the checksum
+    test::writeText(dir / "c" / "p.bin", bytes);
+    EXPECT_TRUE(samples::readSampleCache(dir / "c" / "p.bin", 42, 300));
 }

@@ -124,6 +124,48 @@ TEST(Session, IncrementalIngestEqualsTheBatchFit) {
     EXPECT_EQ(reopened->project().photos[0].status, model::PhotoStatus::Projected);
 }
 
+TEST(Session, ADamagedOrForeignSampleCacheIsRebuiltNeverRead) {
+    Fixture f;
+    auto s = f.project();
+    auto added = s.addPhotos(0, f.files.fitPhotos, {std::nullopt, f.files.lights}, model::PhotoRole::Fit);
+    ASSERT_TRUE(added) << added.error().message;
+    auto clean = s.fit(Job::quiet());
+    ASSERT_TRUE(clean) << clean.error().message;
+    const fs::path samples = f.dir / "p.relume" / "cache" / "samples";
+    const auto cacheOf = [&](int i) { return samples / ("photo_" + std::to_string(added->ids[i]) + ".bin"); };
+
+    // Four caches spoiled as a disk, a copy or a hand would: 400 bytes flipped in the colours
+    // (same size, so only the checksum can tell), cut short, emptied, another photo's put in its place.
+    std::string bytes = test::readText(cacheOf(0));
+    ASSERT_GT(bytes.size(), 900u);  // so that the 400 bytes before the checksum are colours
+    for (std::size_t i = 0; i < 400; ++i) bytes[bytes.size() - 5 - i] ^= 0x5a;
+    test::writeText(cacheOf(0), bytes);
+    const std::string second = test::readText(cacheOf(1));
+    test::writeText(cacheOf(1), second.substr(0, second.size() / 2));
+    test::writeText(cacheOf(2), "");
+    fs::copy_file(cacheOf(4), cacheOf(3), fs::copy_options::overwrite_existing);
+
+    auto reopened = pipeline::Session::open(s.folder());
+    ASSERT_TRUE(reopened);
+    pipeline::FitSummary summary;
+    auto again = reopened->fit(Job::quiet(), &summary);
+    ASSERT_TRUE(again) << again.error().message;
+    EXPECT_EQ(summary.photosUsed, 6u);
+    EXPECT_EQ(summary.photosFromCache, 2u) << "the four spoiled caches were projected again";
+    std::size_t changed = 0;
+    for (std::size_t v = 0; v < clean->vertexCount(); ++v) {
+        bool same = clean->state[v] == again->state[v];
+        for (int k = 0; k < 12; ++k) same = same && clean->coefficients[v][k] == again->coefficients[v][k];
+        changed += !same;
+    }
+    EXPECT_EQ(changed, 0u) << "vertices whose model changed";
+    // And the rebuilt caches are whole again: a third fit reads all six.
+    auto third = pipeline::Session::open(s.folder());
+    ASSERT_TRUE(third);
+    ASSERT_TRUE(third->fit(Job::quiet(), &summary));
+    EXPECT_EQ(summary.photosFromCache, 6u);
+}
+
 TEST(Session, ReadOnlyAndFullFoldersFailCleanly) {
     Fixture f;
     test::TmpfsMount ro(f.dir / "ro", "4m");
